@@ -1,0 +1,342 @@
+"""Assembly of linear multibody models from data (Lagrange's method, linearised).
+
+Bodies carry named DoF; connections act between points on bodies along an axis.
+For a spring of stiffness k whose elongation is e = J q - G u (q the DoF, u the
+track inputs), the potential energy 1/2 k e^2 gives through Lagrange's equations
+
+    K += k J^T J,    Kq += k J^T G       (and C, Cq alike for a damper),
+
+so that  M q'' + C q' + K q = Kq u + Cq u'.  Kinetic energy 1/2 Σ m v^2 gives
+M = Σ T_b^T diag(m, m, m, I_x, I_y, I_z) T_b with T_b the body's pose Jacobian.
+Kalker creep forces F = -F_c (A_v q'/V + A_d q - B_d u) applied along the
+generalised directions D give the non-symmetric, speed-dependent terms
+C += D^T F_c A_v / V,  K += D^T F_c A_d,  Kq += D^T F_c B_d.
+
+Small rotations: a point at offset r from a body's reference point moves by
+u = t + w x r, with w = (roll, pitch, yaw) (right-handed, x forward, y left, z up).
+
+The matrices are kept in *parametric* form, Σ_e coef_e(p, V) B_e, with the basis
+B_e fixed by the geometry.  Changing masses, stiffnesses, dampings or creep
+coefficients only recombines the basis (a tensordot, batched over designs);
+changing geometry rebuilds it.  Reference: Wickens, Fundamentals of Rail Vehicle
+Dynamics (2003), ch. 2-3; Garg & Dukkipati, Dynamics of Railway Vehicle Systems
+(1984), ch. 6-7.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["COORDS", "Body", "Ground", "Assembly", "ParametricMatrices", "par"]
+
+COORDS = ("x", "y", "z", "roll", "pitch", "yaw")
+_AXES = {"x": 0, "y": 1, "z": 2}
+
+Coef = Callable[[Mapping[str, np.ndarray], float], np.ndarray]
+
+
+def par(*names: str, factor: float = 1.0) -> Coef:
+    """Coefficient = factor x product of the named parameters (SI)."""
+
+    def coef(p, speed):
+        out = factor
+        for n in names:
+            out = out * p[n]
+        return out
+
+    coef.names = names  # type: ignore[attr-defined]
+    return coef
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body (or a particle when it has no rotational DoF).
+
+    name: unique body name; DoF are called ``f"{name}.{coord}"``.
+    position: reference point (mass centre) in the vehicle frame, m.
+    dofs: which of COORDS are this body's own DoF.
+    mass: coefficient giving the mass, kg.  inertia: coefficients for
+    (I_x, I_y, I_z) in kg*m^2 (None where the rotation carries no inertia).
+    follows: coordinates that are not own DoF but copy another DoF
+    (e.g. a bolster's yaw follows its bogie frame: {"yaw": "bogie_1.yaw"}).
+    Coordinates neither in dofs nor follows are held at zero.
+    """
+
+    name: str
+    position: tuple[float, float, float]
+    dofs: tuple[str, ...]
+    mass: Coef | None
+    inertia: tuple[Coef | None, Coef | None, Coef | None] = (None, None, None)
+    follows: Mapping[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Ground:
+    """The fixed frame, displaced along a connection's axis by track inputs.
+
+    inputs: {input name: coefficient}: the ground point moves by Σ coef * u_name.
+    """
+
+    inputs: Mapping[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class _Term:
+    matrix: str  # "M", "C", "K", "Kq", "Cq"
+    basis: np.ndarray
+    coef: Coef
+    label: str
+
+
+@dataclass(frozen=True)
+class ParametricMatrices:
+    """Matrices as Σ_e coef_e(p, V) B_e, grouped by matrix name.
+
+    bases[name]: (n_terms, rows, cols); coefs[name]: the n_terms coefficient
+    functions of (parameter values, speed in m/s).
+    """
+
+    dofs: tuple[str, ...]
+    inputs: tuple[str, ...]
+    bases: Mapping[str, np.ndarray]
+    coefs: Mapping[str, tuple[Coef, ...]]
+    labels: Mapping[str, tuple[str, ...]]
+
+    def evaluate(self, values: Mapping[str, np.ndarray], speed_m_s) -> dict[str, np.ndarray]:
+        """The matrices for parameter ``values`` (scalars, or arrays of shape (B,)).
+
+        Returns arrays of shape (..., rows, cols), the batch shape being that of
+        the broadcast parameter values.
+        """
+        out = {}
+        for name, basis in self.bases.items():
+            c = [np.asarray(f(values, speed_m_s), dtype=float) for f in self.coefs[name]]
+            c = np.stack(np.broadcast_arrays(*c), axis=-1)  # (..., n_terms)
+            out[name] = np.tensordot(c, basis, axes=(-1, 0))
+        return out
+
+
+class Assembly:
+    """Collects bodies, inputs and connections; ``build()`` forms the bases."""
+
+    def __init__(self) -> None:
+        self.bodies: dict[str, Body] = {}
+        self.inputs: list[str] = []
+        self._specs: list[tuple] = []
+
+    # -- declaration ------------------------------------------------------------
+    def add_body(self, body: Body) -> Body:
+        if body.name in self.bodies:
+            raise ValueError(f"body {body.name!r} already defined")
+        for c in body.dofs + tuple(body.follows):
+            if c not in COORDS:
+                raise ValueError(f"body {body.name}: unknown coordinate {c!r}")
+        self.bodies[body.name] = body
+        return body
+
+    def add_input(self, name: str) -> str:
+        if name in self.inputs:
+            raise ValueError(f"input {name!r} already defined")
+        self.inputs.append(name)
+        return name
+
+    def add_spring(
+        self,
+        label: str,
+        a: tuple[str, Sequence[float]],
+        b: tuple[str, Sequence[float]] | Ground | None,
+        axis: str,
+        k: Coef | None = None,
+        c: Coef | None = None,
+        count: float = 1.0,
+        count_c: float | None = None,
+    ) -> None:
+        """A spring (k, N/m) and/or damper (c, N*s/m) along ``axis`` between the
+        point ``a = (body, point)`` and ``b`` (another body point, or Ground).
+
+        Elongation e = n . (u_a - u_b).  ``count`` identical springs (``count_c``
+        dampers, default count) act in parallel at the same point.
+        """
+        self._specs.append(("spring", label, a, b, axis, k, c, count, count_c))
+
+    def add_rows(
+        self,
+        label: str,
+        rows: Callable[[Assembly], tuple[np.ndarray, np.ndarray]],
+        k: Coef | None = None,
+        c: Coef | None = None,
+    ) -> None:
+        """A spring/damper whose elongation e = J q - G u is given by ``rows(asm)``
+        returning (J (n_dof,), G (n_in,)) -- for contact kinematics."""
+        self._specs.append(("rows", label, rows, k, c))
+
+    def add_creep(
+        self,
+        label: str,
+        rows: Callable[[Assembly], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
+        coefficients: Mapping[tuple[int, int], Coef],
+    ) -> None:
+        """Kalker linear creep.  ``rows(asm)`` returns D (m, n_dof) force directions,
+        A_v (m, n_dof), A_d (m, n_dof), B_d (m, n_in) such that the creepages are
+        xi = A_v q'/V + A_d q - B_d u and the creep forces F = -F_c xi with
+        F_c[i, j] = coefficients[(i, j)]."""
+        self._specs.append(("creep", label, rows, dict(coefficients)))
+
+    def add_stiffness(
+        self,
+        label: str,
+        rows: Callable[[Assembly], tuple[np.ndarray, np.ndarray]],
+        k: Coef,
+    ) -> None:
+        """A non-symmetric stiffness K += k d a^T (generalised force -k d (a . q)),
+        e.g. the gravitational stiffness of a tilted contact normal."""
+        self._specs.append(("stiffness", label, rows, k))
+
+    # -- kinematics -------------------------------------------------------------
+    @property
+    def dofs(self) -> list[str]:
+        return [f"{b.name}.{c}" for b in self.bodies.values() for c in b.dofs]
+
+    def dof_index(self) -> dict[str, int]:
+        return {d: i for i, d in enumerate(self.dofs)}
+
+    def pose(self, body: str) -> np.ndarray:
+        """Pose Jacobian (6, n_dof): (x, y, z, roll, pitch, yaw) of the body."""
+        idx = self.dof_index()
+        b = self.bodies[body]
+        T = np.zeros((6, len(idx)))
+        for i, c in enumerate(COORDS):
+            if c in b.dofs:
+                T[i, idx[f"{b.name}.{c}"]] = 1.0
+            elif c in b.follows:
+                T[i, idx[b.follows[c]]] = 1.0
+        return T
+
+    def point(self, body: str | None, P: Sequence[float]) -> np.ndarray:
+        """Translation Jacobian (3, n_dof) of the body-fixed point at P (vehicle frame, m)."""
+        n = len(self.dofs)
+        if body is None:
+            return np.zeros((3, n))
+        T = self.pose(body)
+        r = np.asarray(P, dtype=float) - np.asarray(self.bodies[body].position, dtype=float)
+        t, w = T[:3], T[3:]
+        # w x r, linear in w
+        cross = np.stack(
+            [w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]]
+        )
+        return t + cross
+
+    def along(self, body: str | None, P: Sequence[float], axis: str) -> np.ndarray:
+        """Displacement row (n_dof,) of point P on ``body`` along axis x, y or z."""
+        return self.point(body, P)[_AXES[axis]]
+
+    def input_row(self, coefs: Mapping[str, float]) -> np.ndarray:
+        g = np.zeros(len(self.inputs))
+        for name, v in coefs.items():
+            g[self.inputs.index(name)] += v
+        return g
+
+    # -- building ---------------------------------------------------------------
+    def build(self) -> ParametricMatrices:
+        """Form the parametric bases of M, C, K, Kq, Cq."""
+        n, m = len(self.dofs), len(self.inputs)
+        terms: list[_Term] = []
+        for b in self.bodies.values():
+            T = self.pose(b.name)
+            if b.mass is not None:
+                tr = T[:3]
+                terms.append(_Term("M", tr.T @ tr, b.mass, f"{b.name} mass"))
+            for i, I in enumerate(b.inertia):
+                if I is not None:
+                    row = T[3 + i]
+                    terms.append(_Term("M", np.outer(row, row), I, f"{b.name} I_{'xyz'[i]}"))
+        for spec in self._specs:
+            kind, label = spec[0], spec[1]
+            if kind == "spring":
+                _, _, a, b, axis, k, c, count, count_c = spec
+                J = self.along(a[0], a[1], axis)
+                if isinstance(b, Ground) or b is None:
+                    G = self.input_row(b.inputs) if isinstance(b, Ground) else np.zeros(m)
+                else:
+                    J = J - self.along(b[0], b[1], axis)
+                    G = np.zeros(m)
+                cc = count if count_c is None else count_c
+                terms += _spring_terms(label, J, G, k, c, count, cc)
+            elif kind == "rows":
+                _, _, rows, k, c = spec
+                J, G = rows(self)
+                terms += _spring_terms(label, J, G, k, c, 1.0, 1.0)
+            elif kind == "creep":
+                _, _, rows, coefficients = spec
+                D, Av, Ad, Bd = rows(self)
+                for (i, j), f in coefficients.items():
+                    Di, Avj, Adj, Bdj = D[i], Av[j], Ad[j], Bd[j]
+                    lab = f"{label} F[{i},{j}]"
+                    if np.any(Avj):
+                        terms.append(_Term("C", np.outer(Di, Avj), _per_speed(f), lab))
+                    if np.any(Adj):
+                        terms.append(_Term("K", np.outer(Di, Adj), f, lab))
+                    if np.any(Bdj):
+                        terms.append(_Term("Kq", np.outer(Di, Bdj), f, lab))
+            elif kind == "stiffness":
+                _, _, rows, k = spec
+                d, a = rows(self)
+                terms.append(_Term("K", np.outer(d, a), k, label))
+        shapes = {"M": (n, n), "C": (n, n), "K": (n, n), "Kq": (n, m), "Cq": (n, m)}
+        bases, coefs, labels = {}, {}, {}
+        for name, shape in shapes.items():
+            sel = [t for t in terms if t.matrix == name]
+            if sel:
+                bases[name] = np.stack([t.basis for t in sel])
+                coefs[name] = tuple(t.coef for t in sel)
+                labels[name] = tuple(t.label for t in sel)
+            else:
+                bases[name] = np.zeros((1,) + shape)
+                coefs[name] = (_zero,)
+                labels[name] = ("zero",)
+        return ParametricMatrices(
+            dofs=tuple(self.dofs),
+            inputs=tuple(self.inputs),
+            bases=bases,
+            coefs=coefs,
+            labels=labels,
+        )
+
+
+def _zero(p, speed):
+    return 0.0
+
+
+def _per_speed(f: Coef) -> Coef:
+    def coef(p, speed):
+        return f(p, speed) / speed
+
+    return coef
+
+
+def _scaled(f: Coef, s: float) -> Coef:
+    if s == 1.0:
+        return f
+
+    def coef(p, speed):
+        return s * f(p, speed)
+
+    return coef
+
+
+def _spring_terms(label, J, G, k, c, count, count_c) -> list[_Term]:
+    out = []
+    JJ, JG = np.outer(J, J), np.outer(J, G)
+    has_input = bool(np.any(G))
+    if k is not None:
+        out.append(_Term("K", JJ, _scaled(k, count), label))
+        if has_input:
+            out.append(_Term("Kq", JG, _scaled(k, count), label))
+    if c is not None:
+        out.append(_Term("C", JJ, _scaled(c, count_c), label))
+        if has_input:
+            out.append(_Term("Cq", JG, _scaled(c, count_c), label))
+    return out

@@ -1,0 +1,235 @@
+"""Complex frequency response functions of a linear model.
+
+For M q'' + C q' + K q = Kq u + Cq u' and harmonic input u = U e^{iwt}
+(paper eqs 8-11), the displacement FRF is
+
+    H(w) = S (K - w^2 M + i w C)^{-1} (Kq + i w Cq)        (n_out, n_in)
+
+with S the output selector rows.  Two evaluations:
+
+* ``modal`` (default): one eigen-decomposition of the state matrix
+  A = [[0, I], [-M^-1 K, -M^-1 C]] = V diag(lam) V^-1 per decoupled block, then
+  H(w) = S V_q diag(1/(iw - lam)) V^-1 [0; M^-1] (Kq + iw Cq): the frequency
+  loop becomes one broadcast product (Newland, Mechanical Vibration Analysis and
+  Computation (1989), ch. 7; complex modes of non-symmetric systems).
+* ``direct``: a stacked solve of the dynamic stiffness at every frequency
+  (``numpy.linalg.solve`` on (..., n_freq, n, n)); the reference.
+
+Blocks: DoF are split into the connected components of the coupling graph of
+M, C, K (entries below 1e-12 of the geometric mean of their diagonals count as
+zero: that is the level of round-off of symmetric left/right pairs); components
+that no selected input reaches, or that no selected output observes, are
+dropped (e.g. the longitudinal human chain on tangent track).  Where the
+eigenvectors of a block are ill-conditioned (repeated or rigid-body modes) that
+block falls back to the direct solve.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse.csgraph import connected_components
+
+from ._validation import ParameterError, UnstableSystemError, check_name
+
+__all__ = ["FrfResult", "frf", "coupling_blocks", "state_matrix", "check_stability"]
+
+#: condition number of the eigenvector matrix above which a block is solved
+#: directly: the modal route loses about log10(cond) digits, so 1e6 keeps the
+#: modal result within ~1e-10 of the direct solve
+MAX_EIGVEC_COND = 1e6
+#: an eigenvalue with real part above this fraction of the largest |lambda|
+#: (and above 1e-9 1/s) is unstable; round-off of a stable rigid mode is ~1e-15
+UNSTABLE_REL = 1e-9
+
+
+@dataclass(frozen=True)
+class FrfResult:
+    """Displacement FRF per unit irregularity.
+
+    f_hz: (n_freq,) frequencies, Hz.
+    H: (..., n_freq, n_out, n_in) complex, m per m of irregularity.
+    outputs, inputs: names of the rows and columns.
+    method: "modal", "direct" or "mixed" (blocks fell back to direct).
+    """
+
+    f_hz: np.ndarray
+    H: np.ndarray
+    outputs: tuple[str, ...]
+    inputs: tuple[str, ...]
+    method: str
+
+    def acceleration(self) -> np.ndarray:
+        """Acceleration FRF (m/s^2 per m), (-w^2) H, same shape as H."""
+        w = 2 * np.pi * self.f_hz
+        return -(w**2)[:, None, None] * self.H
+
+    def velocity(self) -> np.ndarray:
+        w = 2 * np.pi * self.f_hz
+        return (1j * w)[:, None, None] * self.H
+
+    def output(self, name: str) -> np.ndarray:
+        """H for one output: (..., n_freq, n_in)."""
+        return self.H[..., list(self.outputs).index(check_name(name, self.outputs, "output")), :]
+
+
+def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """First-order state matrix A (..., 2n, 2n) for the state (q, q')."""
+    n = M.shape[-1]
+    MK = np.linalg.solve(M, K)
+    MC = np.linalg.solve(M, C)
+    batch = M.shape[:-2]
+    A = np.zeros(batch + (2 * n, 2 * n))
+    A[..., :n, n:] = np.eye(n)
+    A[..., n:, :n] = -MK
+    A[..., n:, n:] = -MC
+    return A
+
+
+def check_stability(lam: np.ndarray, speed_m_s: float | None = None) -> None:
+    """Raise UnstableSystemError if any eigenvalue has a positive real part."""
+    scale = np.max(np.abs(lam), axis=-1, keepdims=True)
+    bad = lam.real > np.maximum(UNSTABLE_REL * scale, 1e-9)
+    if np.any(bad):
+        worst = lam[bad][np.argmax(lam[bad].real)]
+        at = f" at {speed_m_s * 3.6:.1f} km/h" if speed_m_s is not None else ""
+        raise UnstableSystemError(
+            f"unstable system{at}: expected every eigenvalue with Re <= 0, got "
+            f"{worst.real:.4g} {worst.imag:+.4g}j 1/s ({abs(worst.imag) / (2 * np.pi):.2f} Hz); "
+            "the speed is probably above the hunting critical speed"
+        )
+
+
+def _nonzero_pattern(X: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Boolean (n, n) pattern of X (..., n, n), relative to sqrt(scale_i scale_j)."""
+    ref = np.sqrt(np.abs(scale)[..., :, None] * np.abs(scale)[..., None, :])
+    absX = np.abs(X)
+    tiny = np.where(ref > 0, 1e-12 * ref, 0.0)
+    pat = absX > tiny
+    return np.any(pat, axis=tuple(range(X.ndim - 2))) if X.ndim > 2 else pat
+
+
+def coupling_blocks(
+    M: np.ndarray,
+    C: np.ndarray,
+    K: np.ndarray,
+    B: np.ndarray,
+    S: np.ndarray,
+) -> list[np.ndarray]:
+    """Index arrays of the DoF blocks that an input reaches and an output observes.
+
+    M, C, K: (..., n, n); B: (..., n, n_in) input force pattern (Kq and Cq
+    together); S: (n_out, n) output rows.  A block is a connected component of
+    the coupling graph of M, C and K.
+    """
+    n = M.shape[-1]
+    pattern = (
+        _nonzero_pattern(M, np.diagonal(M, axis1=-2, axis2=-1))
+        | _nonzero_pattern(K, np.diagonal(K, axis1=-2, axis2=-1))
+        | _nonzero_pattern(C, np.diagonal(C, axis1=-2, axis2=-1))
+    )
+    pattern = pattern | pattern.T
+    ncomp, labels = connected_components(pattern, directed=False)
+    Bany = np.abs(B).reshape(-1, n, B.shape[-1]).max(axis=(0, 2)) > 0
+    Sany = np.any(np.abs(S) > 0, axis=0)
+    blocks = []
+    for c in range(ncomp):
+        idx = np.flatnonzero(labels == c)
+        if Bany[idx].any() and Sany[idx].any():
+            blocks.append(idx)
+    return blocks
+
+
+def _freqs(f_hz) -> np.ndarray:
+    f = np.asarray(f_hz, dtype=float)
+    if f.ndim != 1 or f.size == 0:
+        raise ParameterError(f"f_hz: expected a non-empty 1-d array in Hz, got shape {f.shape}")
+    if not np.all(np.isfinite(f)) or np.any(f < 0):
+        raise ParameterError("f_hz: expected finite frequencies >= 0 Hz, got negative or non-finite")
+    return f
+
+
+def _direct(M, C, K, Bk, Bc, S, w) -> np.ndarray:
+    """Stacked direct solve; returns (..., n_freq, n_out, n_in)."""
+    D = (
+        K[..., None, :, :]
+        - (w**2)[:, None, None] * M[..., None, :, :]
+        + (1j * w)[:, None, None] * C[..., None, :, :]
+    )
+    F = Bk[..., None, :, :] + (1j * w)[:, None, None] * Bc[..., None, :, :]
+    X = np.linalg.solve(D, F)
+    return S @ X
+
+
+def _modal(M, C, K, Bk, Bc, S, w, speed_m_s):
+    """Modal evaluation of one block; returns H or None if ill-conditioned."""
+    n = M.shape[-1]
+    A = state_matrix(M, C, K)
+    lam, V = np.linalg.eig(A)
+    check_stability(lam, speed_m_s)
+    if np.any(np.linalg.cond(V) > MAX_EIGVEC_COND):
+        return None
+    rhs_k = np.concatenate([np.zeros_like(Bk), np.linalg.solve(M, Bk)], axis=-2)
+    rhs_c = np.concatenate([np.zeros_like(Bc), np.linalg.solve(M, Bc)], axis=-2)
+    Rk = np.linalg.solve(V, rhs_k.astype(complex))  # (..., 2n, n_in)
+    Rc = np.linalg.solve(V, rhs_c.astype(complex))
+    L = S @ V[..., :n, :]  # (..., n_out, 2n)
+    g = 1.0 / ((1j * w)[:, None] - lam[..., None, :])  # (..., n_freq, 2n)
+    LG = L[..., None, :, :] * g[..., :, None, :]  # (..., n_freq, n_out, 2n)
+    H = LG @ Rk[..., None, :, :]
+    if np.any(Bc):
+        H = H + (1j * w)[:, None, None] * (LG @ Rc[..., None, :, :])
+    return H
+
+
+def frf(
+    model,
+    f_hz,
+    outputs: Sequence[str] | None = None,
+    inputs: Sequence[str] | None = None,
+    method: str = "modal",
+) -> FrfResult:
+    """Displacement FRF of ``model`` at ``f_hz``.
+
+    model: a :class:`ridecore.Model` (matrices possibly batched (..., n, n)).
+    f_hz: (n_freq,) frequencies in Hz (>= 0).
+    outputs: output names (DoF names or named selectors such as ``seat_z``;
+    default every DoF).  inputs: input names (default all).
+    method: "modal" (eigen-decomposition per block, direct fallback) or "direct".
+    Returns FrfResult with H of shape (..., n_freq, n_out, n_in), m/m.
+    Raises UnstableSystemError if an eigenvalue has a positive real part.
+    """
+    if method not in ("modal", "direct"):
+        check_name(method, ("modal", "direct"), "FRF method")
+    f = _freqs(f_hz)
+    w = 2 * np.pi * f
+    out_names = tuple(model.dofs if outputs is None else outputs)
+    in_names = tuple(model.inputs if inputs is None else inputs)
+    for name in in_names:
+        check_name(name, model.inputs, "input")
+    cols = [model.inputs.index(n) for n in in_names]
+    S = model.output_rows(out_names)
+    Bk = model.Kq[..., :, cols]
+    Bc = model.Cq[..., :, cols]
+    M, C, K = model.M, model.C, model.K
+    batch = M.shape[:-2]
+    H = np.zeros(batch + (f.size, len(out_names), len(cols)), dtype=complex)
+    if method == "direct":
+        H[...] = _direct(M, C, K, Bk, Bc, S, w)
+        return FrfResult(f, H, out_names, in_names, "direct")
+    used = set()
+    for idx in coupling_blocks(M, C, K, np.concatenate([Bk, Bc], axis=-1), S):
+        sub = np.ix_(idx, idx)
+        Mb, Cb, Kb = M[..., sub[0], sub[1]], C[..., sub[0], sub[1]], K[..., sub[0], sub[1]]
+        Bkb, Bcb, Sb = Bk[..., idx, :], Bc[..., idx, :], S[:, idx]
+        Hb = _modal(Mb, Cb, Kb, Bkb, Bcb, Sb, w, getattr(model, "speed_m_s", None))
+        if Hb is None:
+            Hb = _direct(Mb, Cb, Kb, Bkb, Bcb, Sb, w)
+            used.add("direct")
+        else:
+            used.add("modal")
+        H += Hb
+    label = "mixed" if len(used) > 1 else (used.pop() if used else "modal")
+    return FrfResult(f, H, out_names, in_names, label)

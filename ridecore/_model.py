@@ -1,0 +1,422 @@
+"""The track-vehicle-human model of the paper, assembled from its components.
+
+``build_model(design, speed_kmh=...)`` returns a :class:`Model` with
+M, C, K (n_dof, n_dof) and Kq, Cq (n_dof, n_in) such that
+
+    M q'' + C q' + K q = Kq u + Cq u'
+
+where u are the rail irregularities at each wheel (vertical unevenness and
+lateral alignment, left and right: inputs ``w{i}_z_L``, ``w{i}_z_R``,
+``w{i}_y_L``, ``w{i}_y_R``, m).  The layout, the number of springs per stage and
+every modelling choice are in docs/MODEL.md.
+
+Vehicle frame: origin at the carbody mass centre at rest, x forward (wheelset 1
+leads), y left, z up.  DoF names are ``"<body>.<coord>"``, e.g. ``carbody.z``,
+``bogie_1.yaw``, ``wheelset_3.roll``, ``head.z``.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._assembly import Assembly, Body, Ground, ParametricMatrices, par
+from ._design import Design
+from ._validation import ParameterError, check_choice, check_positive
+
+__all__ = ["Model", "build_model", "GEOMETRY_PARAMETERS", "GRAVITY", "kmh_to_m_s"]
+
+GRAVITY = 9.80665  # m/s^2, standard gravity (ISO 80000-3)
+
+#: parameters that enter the kinematics (the basis); all others only scale it
+GEOMETRY_PARAMETERS = (
+    "x_23",
+    "y_23",
+    "z_23",
+    "x_34",
+    "z_34",
+    "b_34",
+    "Z_45",
+    "b_45",
+    "x_56",
+    "z_56",
+    "b_56",
+    "r_0",
+    "b_0",
+    "lambda_e",
+)
+
+HUMAN_SEGMENTS = {"a": "head", "b": "torso", "c": "viscera", "d": "pelvis", "e": "thigh"}
+SIDES = {"L": 1.0, "R": -1.0}  # y sign of the left and right rail
+
+
+def kmh_to_m_s(speed_kmh: float) -> float:
+    return check_positive(speed_kmh, "speed_kmh", "km/h") / 3.6
+
+
+@dataclass(frozen=True)
+class Model:
+    """A linear model ready for the FRF core.
+
+    M, C, K: (..., n_dof, n_dof) in kg, N*s/m, N/m (mixed with kg*m^2, N*m*s/rad,
+    N*m/rad for rotations).  Kq, Cq: (..., n_dof, n_in) in N/m, N*s/m.
+    dofs: names of the DoF; inputs: names of the track inputs (m).
+    selectors: named output rows (n_dof,) mapping q to a displacement (m):
+    ``seat_z``, ``seat_y``, ``backrest_z``, ``head_z``, every DoF name, and the
+    elongation of every suspension element (``primary_z_w1_L``, ...).
+    dof_counts: {"track", "vehicle", "human"}.
+    wheelset_x_m: longitudinal wheelset positions (leading first), m.
+    speed_m_s: running speed, m/s.
+    """
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    Kq: np.ndarray
+    Cq: np.ndarray
+    dofs: tuple[str, ...]
+    inputs: tuple[str, ...]
+    selectors: Mapping[str, np.ndarray]
+    dof_counts: Mapping[str, int]
+    wheelset_x_m: tuple[float, ...]
+    speed_m_s: float
+    design: Design | None = None
+    carbody_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    meta: Mapping[str, object] = field(default_factory=dict)
+
+    @property
+    def n_dof(self) -> int:
+        return len(self.dofs)
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return self.M.shape[:-2]
+
+    def output_rows(self, outputs: Sequence[str | np.ndarray]) -> np.ndarray:
+        """Stack named outputs (or given rows) into (n_out, n_dof)."""
+        rows = []
+        for o in outputs:
+            if isinstance(o, str):
+                if o not in self.selectors:
+                    from ._validation import check_name
+
+                    check_name(o, self.selectors, "output")
+                rows.append(self.selectors[o])
+            else:
+                rows.append(np.asarray(o, dtype=float))
+        return np.stack(rows) if rows else np.zeros((0, self.n_dof))
+
+    def carbody_point(self, x: float, y: float, z: float, axis: str) -> np.ndarray:
+        """Row (n_dof,): displacement of the carbody point (x, y, z) m along axis,
+        by rigid-body kinematics u = t + w x r (e.g. the floor above a bogie)."""
+        check_choice(axis, "axis", ("x", "y", "z"))
+        rows = {k: self.selectors[f"carbody.{k}"] for k in ("y", "z", "roll", "pitch", "yaw")}
+        r = np.array([x, y, z]) - np.asarray(self.carbody_position)
+        if axis == "z":
+            return rows["z"] + rows["roll"] * r[1] - rows["pitch"] * r[0]
+        if axis == "y":
+            return rows["y"] + rows["yaw"] * r[0] - rows["roll"] * r[2]
+        return rows["pitch"] * r[2] - rows["yaw"] * r[1]
+
+
+# ---------------------------------------------------------------------------
+# assembly of the paper's system
+# ---------------------------------------------------------------------------
+
+
+def _series(a: str, b: str):
+    """Coefficient of two springs (or dampers) in series: ab/(a+b)."""
+
+    def coef(p, speed):
+        return p[a] * p[b] / (p[a] + p[b])
+
+    return coef
+
+
+def _wheel_load(p, speed):
+    """Static wheel load N (N): the vehicle's weight over its 8 wheels."""
+    total = p["m_1"] + p["m_2"] + p["m_3"] + 2 * p["m_4"] + 2 * p["m_5"] + 4 * p["m_6"]
+    total = total + p["m_a"] + p["m_b"] + p["m_c"] + p["m_d"] + p["m_e"]
+    return GRAVITY * total / 8.0
+
+
+@functools.lru_cache(maxsize=64)
+def _parametric(geometry: tuple[tuple[str, float], ...], track_elements: str):
+    g = dict(geometry)
+    return _assemble(g, track_elements)
+
+
+def _assemble(g: Mapping[str, float], track_elements: str):
+    asm = Assembly()
+    x23, y23, z23 = g["x_23"], g["y_23"], g["z_23"]
+    x34, z34, b34 = g["x_34"], g["z_34"], g["b_34"]
+    Z45, b45 = g["Z_45"], g["b_45"]
+    x56, z56, b56 = g["x_56"], g["z_56"], g["b_56"]
+    r0, b0, lam = g["r_0"], g["b_0"], g["lambda_e"]
+
+    z_bol = -z34
+    z_bog = -z34 - Z45
+    z_ws = z_bog - z56
+    z_rail = z_ws - r0
+    seat_P = (x23, y23, z23)
+    bogie_x = (x34, -x34)
+    ws_x = (x34 + x56, x34 - x56, -x34 + x56, -x34 - x56)
+
+    # --- bodies ------------------------------------------------------------------
+    asm.add_body(
+        Body("carbody", (0.0, 0.0, 0.0), ("z", "y", "roll", "pitch", "yaw"), par("m_3"),
+             (par("I_3_x"), par("I_3_y"), par("I_3_z")))
+    )
+    for j, xb in enumerate(bogie_x, start=1):
+        asm.add_body(
+            Body(f"bogie_{j}", (xb, 0.0, z_bog), ("z", "y", "roll", "pitch", "yaw"), par("m_5"),
+                 (par("I_5_x"), par("I_5_y"), par("I_5_z")))
+        )
+        # bolster yaw follows its bogie (anchor links); pitch, x not modelled
+        asm.add_body(
+            Body(f"bolster_{j}", (xb, 0.0, z_bol), ("z", "y", "roll"), par("m_4"),
+                 (par("I_4_x"), None, par("I_4_z")), follows={"yaw": f"bogie_{j}.yaw"})
+        )
+    for i, xw in enumerate(ws_x, start=1):
+        asm.add_body(
+            Body(f"wheelset_{i}", (xw, 0.0, z_ws), ("z", "y", "roll", "yaw"), par("m_6"),
+                 (par("I_6_x"), None, par("I_6_z")))
+        )
+    asm.add_body(Body("backrest", seat_P, ("z",), par("m_1")))
+    asm.add_body(Body("seat", seat_P, ("z", "y"), par("m_2")))
+    for s, name in HUMAN_SEGMENTS.items():
+        asm.add_body(Body(name, seat_P, ("z", "x"), par(f"m_{s}")))
+
+    # --- track -------------------------------------------------------------------
+    with_track = {"none": (), "paper": (1,), "per-wheelset": (1, 2, 3, 4)}[track_elements]
+    for i in with_track:
+        xw = ws_x[i - 1]
+        asm.add_body(
+            Body(f"rail_{i}", (xw, 0.0, z_rail), ("z", "y", "roll"), par("m_r", factor=2.0),
+                 (par("m_r", "b_0", "b_0", factor=2.0), None, None))
+        )
+        asm.add_body(Body(f"sleeper_{i}", (xw, 0.0, z_rail), ("z",), par("m_s", factor=2.0)))
+
+    for i in range(1, 5):
+        for side in SIDES:
+            for d in ("z", "y"):
+                asm.add_input(f"w{i}_{d}_{side}")
+
+    # --- seat and human (paper Tables 1-2) -----------------------------------------
+    asm.add_spring("seat_z", ("seat", seat_P), ("carbody", seat_P), "z", par("k_23_z"), par("c_23_z"))
+    asm.add_spring("seat_y", ("seat", seat_P), ("carbody", seat_P), "y", par("k_23_y"), par("c_23_y"))
+    asm.add_spring("backrest_z", ("backrest", seat_P), ("carbody", seat_P), "z", par("k_13_z"),
+                   par("c_13_z"))
+    human_links = [
+        ("ab", "head", "torso", "z"),
+        ("bc", "torso", "viscera", "z"),
+        ("bd", "torso", "pelvis", "z"),
+        ("cd", "viscera", "pelvis", "z"),
+        ("b", "torso", "backrest", "z"),
+        ("d", "pelvis", "seat", "z"),
+        ("e", "thigh", "seat", "z"),
+        ("bc", "torso", "viscera", "x"),
+        ("de", "pelvis", "thigh", "x"),
+        ("b", "torso", "backrest", "x"),
+        ("d", "pelvis", "seat", "x"),
+        ("e", "thigh", "seat", "x"),
+    ]
+    for code, a, b, axis in human_links:
+        asm.add_spring(f"human_{code}_{axis}", (a, seat_P), (b, seat_P), axis,
+                       par(f"k_{code}_{axis}"), par(f"c_{code}_{axis}"))
+
+    # --- secondary (34) and bolster springs (45) ---------------------------------------
+    for j, xb in enumerate(bogie_x, start=1):
+        for side, s in SIDES.items():
+            P = (xb, s * b34, z_bol)
+            for axis in ("z", "y", "x"):
+                asm.add_spring(f"secondary_{axis}_b{j}_{side}", ("carbody", P), (f"bolster_{j}", P),
+                               axis, par(f"k_34_{axis}"), par(f"c_34_{axis}"))
+            P = (xb, s * b45, z_bog)
+            # paper: k_45 is "1/4 part" (4 springs per bogie), c_45 "1/2 part" (2 dampers)
+            for axis in ("z", "y"):
+                asm.add_spring(f"bolster_{axis}_b{j}_{side}", (f"bolster_{j}", P), (f"bogie_{j}", P),
+                               axis, par(f"k_45_{axis}"), par(f"c_45_{axis}"), count=2.0,
+                               count_c=1.0)
+    # --- primary (56) ------------------------------------------------------------------
+    for i, xw in enumerate(ws_x, start=1):
+        j = 1 if i <= 2 else 2
+        for side, s in SIDES.items():
+            P = (xw, s * b56, z_ws)
+            for axis in ("z", "y", "x"):
+                asm.add_spring(f"primary_{axis}_w{i}_{side}", (f"bogie_{j}", P), (f"wheelset_{i}", P),
+                               axis, par(f"k_56_{axis}"), par(f"c_56_{axis}"))
+
+    # --- wheel-rail contact --------------------------------------------------------------
+    for i, xw in enumerate(ws_x, start=1):
+        rail = f"rail_{i}" if i in with_track else None
+        ws = f"wheelset_{i}"
+        for side, s in SIDES.items():
+            _contact(asm, i, ws, rail, xw, s, side, z_ws, z_rail, r0, b0, lam)
+    for i in with_track:
+        xw = ws_x[i - 1]
+        for side, s in SIDES.items():
+            P = (xw, s * b0, z_rail)
+            asm.add_spring(f"pad_z_w{i}_{side}", (f"rail_{i}", P), (f"sleeper_{i}", P), "z",
+                           par("k_p_z"), par("c_p_z"))
+            asm.add_spring(f"ballast_z_w{i}_{side}", (f"sleeper_{i}", P), Ground(), "z",
+                           par("k_s_z"), par("c_s_z"))
+            # the sleeper has no lateral DoF: pad and ballast act in series laterally
+            asm.add_spring(f"track_y_w{i}_{side}", (f"rail_{i}", P), Ground(), "y",
+                           _series("k_p_y", "k_s_y"), _series("c_p_y", "c_s_y"))
+
+    pm = asm.build()
+    selectors = _selectors(asm, pm, seat_P)
+    counts = {"track": 0, "vehicle": 0, "human": 0}
+    human = set(HUMAN_SEGMENTS.values())
+    for d in pm.dofs:
+        body = d.split(".")[0]
+        if body.startswith(("rail_", "sleeper_")):
+            counts["track"] += 1
+        elif body in human:
+            counts["human"] += 1
+        else:
+            counts["vehicle"] += 1
+    return pm, selectors, counts, ws_x
+
+
+def _contact(asm: Assembly, i, ws, rail, xw, s, side, z_ws, z_rail, r0, b0, lam):
+    """Hertz normal spring, Kalker creep and gravitational stiffness of one wheel.
+
+    Rolling radius r = r0 + s*lam*(y_w - y_rail - u_y) (s = +1 left, -1 right).
+    Normal elongation e = z_w(at y = s b0) - s lam (y_w - y_rail - u_y) - z_rail - u_z.
+    Creepages (Garg & Dukkipati 1984, ch. 6; Wickens 2003, ch. 4):
+      xi_x  = -s b0 psi'/V - s lam (y_w - y_rail - u_y)/r0
+      xi_y  = (lateral velocity of the wheel contact point - rail)/V - psi
+      xi_sp = psi'/V
+    Forces F_x = -f_11 xi_x, F_y = -f_22 xi_y - f_23 xi_sp, M_z = f_23 xi_y - f_33 xi_sp.
+    Gravitational stiffness: the contact normal tilts with the wheelset roll
+    relative to the rails, F_y = -N (theta_w - theta_rail), N the wheel load.
+    """
+    uz, uy = f"w{i}_z_{side}", f"w{i}_y_{side}"
+    P_wheel = (xw, s * b0, z_ws)
+    P_contact = (xw, s * b0, z_rail)
+
+    def rel_lateral(a: Assembly):
+        return a.along(ws, (xw, 0.0, z_ws), "y") - a.along(rail, (xw, 0.0, z_rail), "y")
+
+    def normal_rows(a: Assembly):
+        J = a.along(ws, P_wheel, "z") - s * lam * rel_lateral(a) - a.along(rail, P_contact, "z")
+        G = a.input_row({uz: 1.0, uy: -s * lam})
+        return J, G
+
+    asm.add_rows(f"hertz_w{i}_{side}", normal_rows, k=par("k_H"))
+
+    def creep_rows(a: Assembly):
+        n = len(a.dofs)
+        idx = a.dof_index()
+        yaw = np.zeros(n)
+        yaw[idx[f"{ws}.yaw"]] = 1.0
+        Dx = a.along(ws, P_contact, "x")
+        Dy = a.along(ws, P_contact, "y") - a.along(rail, P_contact, "y")
+        D = np.stack([Dx, Dy, yaw])
+        Av = np.stack([-s * b0 * yaw, Dy, yaw])
+        Ad = np.stack([-s * lam / r0 * rel_lateral(a), -yaw, np.zeros(n)])
+        Bd = np.zeros((3, len(a.inputs)))
+        Bd[0] = a.input_row({uy: -s * lam / r0})
+        return D, Av, Ad, Bd
+
+    asm.add_creep(
+        f"creep_w{i}_{side}",
+        creep_rows,
+        {(0, 0): par("f_11"), (1, 1): par("f_22"), (1, 2): par("f_23"),
+         (2, 1): par("f_23", factor=-1.0), (2, 2): par("f_33")},
+    )
+
+    def gravity_rows(a: Assembly):
+        idx = a.dof_index()
+        roll = np.zeros(len(a.dofs))
+        roll[idx[f"{ws}.roll"]] = 1.0
+        if rail is not None:
+            roll[idx[f"{rail}.roll"]] -= 1.0
+        return rel_lateral(a), roll
+
+    asm.add_stiffness(f"gravity_w{i}_{side}", gravity_rows, _wheel_load)
+
+
+def _selectors(asm: Assembly, pm: ParametricMatrices, seat_P) -> dict[str, np.ndarray]:
+    n = len(pm.dofs)
+    sel: dict[str, np.ndarray] = {}
+    for k, d in enumerate(pm.dofs):
+        row = np.zeros(n)
+        row[k] = 1.0
+        sel[d] = row
+    sel["seat_z"] = sel["seat.z"]
+    sel["seat_y"] = sel["seat.y"]
+    sel["backrest_z"] = sel["backrest.z"]
+    sel["head_z"] = sel["head.z"]
+    sel["head_x"] = sel["head.x"]
+    sel["floor_z"] = asm.along("carbody", (seat_P[0], seat_P[1], seat_P[2]), "z")
+    sel["floor_y"] = asm.along("carbody", (seat_P[0], seat_P[1], seat_P[2]), "y")
+    # elongation of every suspension spring element (working space), m
+    for spec in asm._specs:
+        if spec[0] != "spring":
+            continue
+        _, label, a, b, axis = spec[:5]
+        if label.startswith(("secondary_", "bolster_", "primary_", "seat_", "backrest_")):
+            J = asm.along(a[0], a[1], axis)
+            if isinstance(b, tuple):
+                J = J - asm.along(b[0], b[1], axis)
+            sel[label] = J
+    return sel
+
+
+def build_model(
+    design: Design,
+    speed_kmh: float | None = None,
+    *,
+    track_elements: str | None = None,
+    overrides: Mapping[str, np.ndarray] | None = None,
+) -> Model:
+    """Assemble the model of ``design`` at ``speed_kmh`` (default: the design's).
+
+    overrides: optional {parameter: array (B,)} of non-geometric parameter values
+    (SI); the matrices then carry a leading batch axis B (one assembly, B designs).
+    Geometric parameters (GEOMETRY_PARAMETERS) cannot be batched this way: they
+    change the basis, so build one model per geometry instead.
+    """
+    if speed_kmh is None:
+        speed_kmh = design.settings.speed_kmh
+    V = kmh_to_m_s(speed_kmh)
+    te = design.settings.track_elements if track_elements is None else track_elements
+    check_choice(te, "track_elements", ("none", "paper", "per-wheelset"))
+    values: dict[str, np.ndarray] = dict(design.values())
+    if overrides:
+        for k, v in overrides.items():
+            if k not in values:
+                from ._validation import check_name
+
+                check_name(k, values)
+            if k in GEOMETRY_PARAMETERS:
+                raise ParameterError(
+                    f"{k}: expected a non-geometric parameter for a batched build, got a geometric one "
+                    "(it changes the assembly basis; build one model per value)"
+                )
+            arr = np.asarray(v, dtype=float)
+            values[k] = arr
+    geometry = tuple((k, float(values[k])) for k in GEOMETRY_PARAMETERS)
+    pm, selectors, counts, ws_x = _parametric(geometry, te)
+    mats = pm.evaluate(values, V)
+    return Model(
+        M=mats["M"],
+        C=mats["C"],
+        K=mats["K"],
+        Kq=mats["Kq"],
+        Cq=mats["Cq"],
+        dofs=pm.dofs,
+        inputs=pm.inputs,
+        selectors=selectors,
+        dof_counts=counts,
+        wheelset_x_m=tuple(ws_x),
+        speed_m_s=V,
+        design=design,
+        meta={"track_elements": te},
+    )

@@ -1,0 +1,127 @@
+"""One place for input checks and the errors they raise.
+
+Every message follows the python-control convention "expected X, got Y" and
+names the parameter, its value and its unit, so that a CLI user sees a single
+actionable line (the CLI prints ``str(err)`` and exits non-zero).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Iterable
+
+import numpy as np
+
+__all__ = [
+    "RideCoreError",
+    "ParameterError",
+    "UnstableSystemError",
+    "SpectrumError",
+    "check_positive",
+    "check_nonnegative",
+    "check_finite",
+    "check_bounds",
+    "check_choice",
+    "check_name",
+    "closest",
+]
+
+
+class RideCoreError(Exception):
+    """Base class of every error ridecore raises on bad input or bad physics."""
+
+
+class ParameterError(RideCoreError, ValueError):
+    """A parameter name, value, unit or bound is not acceptable."""
+
+
+class UnstableSystemError(RideCoreError):
+    """The linear system has an eigenvalue with positive real part.
+
+    Typical cause: the speed is above the hunting critical speed.
+    """
+
+
+class SpectrumError(RideCoreError, ValueError):
+    """An input spectral matrix is not a valid (Hermitian, coherence <= 1) PSD."""
+
+
+def closest(name: str, valid: Iterable[str], n: int = 3) -> list[str]:
+    """The ``n`` valid names closest to ``name`` (difflib ratio), best first."""
+    valid = list(valid)
+    hits = difflib.get_close_matches(name, valid, n=n, cutoff=0.5)
+    if not hits:
+        # fall back to shared-prefix matches so that e.g. "k_56" finds "k_56_z"
+        hits = [v for v in valid if v.startswith(name[:3])][:n]
+    return hits
+
+
+def check_name(name: str, valid: Iterable[str], what: str = "parameter") -> str:
+    """Return ``name`` if it is in ``valid``, else raise naming the closest ones."""
+    valid = list(valid)
+    if name in valid:
+        return name
+    hint = closest(name, valid)
+    suggestion = f"; did you mean {', '.join(repr(h) for h in hint)}?" if hint else ""
+    raise ParameterError(f"unknown {what} {name!r}{suggestion}")
+
+
+def check_finite(value: float, name: str, unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{name}: expected a number in {unit}, got {value!r}"
+        ) from None
+    if not math.isfinite(v):
+        raise ParameterError(f"{name}: expected a finite value in {unit}, got {v!r}")
+    return v
+
+
+def check_positive(value: float, name: str, unit: str) -> float:
+    """``value`` as float, or ParameterError if it is not finite and > 0."""
+    v = check_finite(value, name, unit)
+    if v <= 0.0:
+        raise ParameterError(f"{name}: expected a positive value in {unit}, got {v:g} {unit}")
+    return v
+
+
+def check_nonnegative(value: float, name: str, unit: str) -> float:
+    v = check_finite(value, name, unit)
+    if v < 0.0:
+        raise ParameterError(
+            f"{name}: expected a non-negative value in {unit}, got {v:g} {unit}"
+        )
+    return v
+
+
+def check_bounds(lower: float, upper: float, name: str, unit: str) -> tuple[float, float]:
+    """Check lower < upper (both finite); return them as floats."""
+    lo = check_finite(lower, f"{name} lower bound", unit)
+    hi = check_finite(upper, f"{name} upper bound", unit)
+    if not lo < hi:
+        raise ParameterError(
+            f"{name}: expected lower bound < upper bound, got [{lo:g}, {hi:g}] {unit}"
+        )
+    return lo, hi
+
+
+def check_choice(value: str, name: str, choices: Iterable[str]) -> str:
+    choices = list(choices)
+    if value in choices:
+        return value
+    hint = closest(str(value), choices)
+    suggestion = f"; did you mean {', '.join(repr(h) for h in hint)}?" if hint else ""
+    raise ParameterError(
+        f"{name}: expected one of {', '.join(repr(c) for c in choices)}, got {value!r}{suggestion}"
+    )
+
+
+def as_float_array(x, name: str, unit: str, ndim: int | None = None) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    if ndim is not None and a.ndim != ndim:
+        raise ParameterError(f"{name}: expected a {ndim}-d array in {unit}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"{name}: expected finite values in {unit}, got non-finite entries")
+    return a
