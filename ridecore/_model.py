@@ -27,7 +27,7 @@ from ._assembly import Assembly, Body, Ground, ParametricMatrices, par
 from ._design import Design
 from ._validation import ParameterError, check_choice, check_positive
 
-__all__ = ["Model", "build_model", "GEOMETRY_PARAMETERS", "GRAVITY", "kmh_to_m_s"]
+__all__ = ["Model", "build_model", "build_human_model", "HUMAN_LINKS", "GEOMETRY_PARAMETERS", "GRAVITY", "kmh_to_m_s"]
 
 GRAVITY = 9.80665  # m/s^2, standard gravity (ISO 80000-3)
 
@@ -206,27 +206,11 @@ def _assemble(g: Mapping[str, float], track_elements: str):
                 asm.add_input(f"w{i}_{d}_{side}")
 
     # --- seat and human (paper Tables 1-2) -----------------------------------------
-    asm.add_spring("seat_z", ("seat", seat_P), ("carbody", seat_P), "z", par("k_23_z"), par("c_23_z"))
-    asm.add_spring("seat_y", ("seat", seat_P), ("carbody", seat_P), "y", par("k_23_y"), par("c_23_y"))
-    asm.add_spring("backrest_z", ("backrest", seat_P), ("carbody", seat_P), "z", par("k_13_z"),
+    asm.add_spring("cushion_z", ("seat", seat_P), ("carbody", seat_P), "z", par("k_23_z"), par("c_23_z"))
+    asm.add_spring("cushion_y", ("seat", seat_P), ("carbody", seat_P), "y", par("k_23_y"), par("c_23_y"))
+    asm.add_spring("backrest_support_z", ("backrest", seat_P), ("carbody", seat_P), "z", par("k_13_z"),
                    par("c_13_z"))
-    human_links = [
-        ("ab", "head", "torso", "z"),
-        ("bc", "torso", "viscera", "z"),
-        ("bd", "torso", "pelvis", "z"),
-        ("cd", "viscera", "pelvis", "z"),
-        ("b", "torso", "backrest", "z"),
-        ("d", "pelvis", "seat", "z"),
-        ("e", "thigh", "seat", "z"),
-        ("bc", "torso", "viscera", "x"),
-        ("de", "pelvis", "thigh", "x"),
-        ("b", "torso", "backrest", "x"),
-        ("d", "pelvis", "seat", "x"),
-        ("e", "thigh", "seat", "x"),
-    ]
-    for code, a, b, axis in human_links:
-        asm.add_spring(f"human_{code}_{axis}", (a, seat_P), (b, seat_P), axis,
-                       par(f"k_{code}_{axis}"), par(f"c_{code}_{axis}"))
+    _add_human(asm, seat_P, {"seat": ("seat", seat_P), "backrest": ("backrest", seat_P)})
 
     # --- secondary (34) and bolster springs (45) ---------------------------------------
     for j, xb in enumerate(bogie_x, start=1):
@@ -281,6 +265,73 @@ def _assemble(g: Mapping[str, float], track_elements: str):
         else:
             counts["vehicle"] += 1
     return pm, selectors, counts, ws_x
+
+
+#: human-model connections (paper Table 1, Fig. 1): (code, body a, body b, axis);
+#: stiffness k_{code}_{axis}, damping c_{code}_{axis}
+HUMAN_LINKS = (
+    ("ab", "head", "torso", "z"),
+    ("bc", "torso", "viscera", "z"),
+    ("bd", "torso", "pelvis", "z"),
+    ("cd", "viscera", "pelvis", "z"),
+    ("b", "torso", "backrest", "z"),
+    ("d", "pelvis", "seat", "z"),
+    ("e", "thigh", "seat", "z"),
+    ("bc", "torso", "viscera", "x"),
+    ("de", "pelvis", "thigh", "x"),
+    ("b", "torso", "backrest", "x"),
+    ("d", "pelvis", "seat", "x"),
+    ("e", "thigh", "seat", "x"),
+)
+
+
+def _add_human(asm: Assembly, P, supports: Mapping[str, object]) -> None:
+    """Human springs; ``supports`` maps "seat"/"backrest" to a body point or a
+    Ground per axis ({"z": Ground(...), "x": Ground()})."""
+    for code, a, b, axis in HUMAN_LINKS:
+        other = supports.get(b, (b, P))
+        if isinstance(other, dict):
+            other = other[axis]
+        asm.add_spring(f"human_{code}_{axis}", (a, P), other, axis,
+                       par(f"k_{code}_{axis}"), par(f"c_{code}_{axis}"))
+
+
+def build_human_model(design: Design, *, inputs: str = "together") -> Model:
+    """The human model alone on a rigid seat and backrest (biodynamic definition).
+
+    inputs="together": one input ``base_z`` moves seat and backrest vertically
+    together (seat-to-head transmissibility = head.z/base_z);
+    inputs="separate": inputs ``seat_z`` and ``backrest_z``.
+    Longitudinal seat/backrest motion is zero.
+    """
+    check_choice(inputs, "inputs", ("together", "separate"))
+    asm = Assembly()
+    P = (0.0, 0.0, 0.0)
+    for s, name in HUMAN_SEGMENTS.items():
+        asm.add_body(Body(name, P, ("z", "x"), par(f"m_{s}")))
+    if inputs == "together":
+        asm.add_input("base_z")
+        seat_in = back_in = {"base_z": 1.0}
+    else:
+        asm.add_input("seat_z")
+        asm.add_input("backrest_z")
+        seat_in, back_in = {"seat_z": 1.0}, {"backrest_z": 1.0}
+    _add_human(asm, P, {
+        "seat": {"z": Ground(seat_in), "x": Ground()},
+        "backrest": {"z": Ground(back_in), "x": Ground()},
+    })
+    pm = asm.build()
+    mats = pm.evaluate(design.values(), 1.0)
+    sel = {}
+    for k, d in enumerate(pm.dofs):
+        row = np.zeros(len(pm.dofs))
+        row[k] = 1.0
+        sel[d] = row
+    sel["head_z"] = sel["head.z"]
+    return Model(M=mats["M"], C=mats["C"], K=mats["K"], Kq=mats["Kq"], Cq=mats["Cq"],
+                 dofs=pm.dofs, inputs=pm.inputs, selectors=sel,
+                 dof_counts={"track": 0, "vehicle": 0, "human": len(pm.dofs)},
+                 wheelset_x_m=(), speed_m_s=1.0, design=design, meta={"rigid_seat": inputs})
 
 
 def _contact(asm: Assembly, i, ws, rail, xw, s, side, z_ws, z_rail, r0, b0, lam):
@@ -361,7 +412,7 @@ def _selectors(asm: Assembly, pm: ParametricMatrices, seat_P) -> dict[str, np.nd
         if spec[0] != "spring":
             continue
         _, label, a, b, axis = spec[:5]
-        if label.startswith(("secondary_", "bolster_", "primary_", "seat_", "backrest_")):
+        if label.startswith(("secondary_", "bolster_", "primary_", "cushion_", "backrest_support_")):
             J = asm.along(a[0], a[1], axis)
             if isinstance(b, tuple):
                 J = J - asm.along(b[0], b[1], axis)

@@ -20,6 +20,11 @@ __all__ = ["main", "SUBCOMMAND_MODULES"]
 SUBCOMMAND_MODULES = (
     "ridecore.cli._run",
     "ridecore.cli._psd",
+    "studies._cli_sensitivity",
+    "studies._cli_sweep",
+    "optimise._cli",
+    "ridecore.cli._compare",
+    "ridecore.cli._simulate",
 )
 
 
@@ -32,7 +37,12 @@ def _build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for modname in SUBCOMMAND_MODULES:
-        mod = importlib.import_module(modname)
+        try:
+            mod = importlib.import_module(modname)
+        except ModuleNotFoundError as err:
+            if err.name != modname:
+                raise
+            continue  # not installed in this checkout; tests/test_cli.py checks all are present
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)

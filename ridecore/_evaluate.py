@@ -1,0 +1,425 @@
+"""From a design to its ride-comfort metrics: the one function studies call.
+
+Pipeline (paper eqs 14-19, ISO 2631-1:1997):
+
+1. model at speed V (``build_model``), FRF H (n_freq, n_out, n_in) of the
+   selected outputs (``frf``);
+2. input spectral matrix S_qq (n_freq, n_in, n_in) of the track, with the
+   wheelset time lags (``ridecore.track.input_spectral_matrix``);
+3. response spectral matrix S_yy = H S_qq H^H (the paper's eq. 14 writes H^T;
+   for complex H the conjugate transpose is the correct one), acceleration
+   PSD G_a = w^4 S_yy (eq. 15);
+4. a_w^2 = ∫|W|^2 G_a df (continuous) and Σ (W_i a_i)^2 over 1/3-octave bands
+   (eqs 16-18), a_v = sqrt(Σ k_i^2 a_wi^2) (eq. 19);
+5. exposure boundaries, Sperling Wz, EN 12299 N_MV, VSTH/VBTH (eqs 20-21) as
+   the H1 estimate S_head,seat / S_seat,seat, and the 3-sigma working space of
+   the suspension springs against their bump-stop clearances (Table 3).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from . import iso2631
+from ._design import Design, load_design
+from ._frf import frf
+from ._model import build_human_model, build_model, kmh_to_m_s
+from ._validation import ParameterError, check_choice, check_positive
+from .track._inputs import input_spectral_matrix
+
+__all__ = [
+    "RideMetrics",
+    "RideSpectra",
+    "evaluate",
+    "analyse",
+    "RideAnalysis",
+    "ride_spectra",
+    "frequency_grid",
+    "DEFAULT_N_FREQ",
+    "PAPER_REPORTED",
+    "WorkingSpaceWarning",
+]
+
+#: number of log-spaced frequencies; docs/PERFORMANCE.md shows the error of a_v
+#: against a 20 000-point reference as a function of the grid size
+DEFAULT_N_FREQ = 1200
+#: lowest frequency of the grid (Hz): the working-space variances need the
+#: low-frequency response; ride metrics start at the band edge of f_min_hz
+GRID_F_LO_HZ = 0.1
+#: transmissibility range of the paper (VSTH/VBTH analysis section), Hz
+TRANSMISSIBILITY_RANGE_HZ = (1.0, 20.0)
+
+#: the paper's reported results (Numerical results section)
+PAPER_REPORTED = {
+    "a_wz": 1.24,
+    "a_wy": 0.6,
+    "a_v": 1.49,
+    "comfort": "uncomfortable",
+    "vsth_peak_hz": 4.5,
+    "vbth_peak_hz": 4.3,
+}
+
+_ACC_OUTPUTS = ("seat_z", "seat_y", "backrest_z", "head_z", "floor_z", "floor_y")
+#: suspension elements checked for working space: (stage, clearance parameter)
+_WORKING_SPACE = {"primary_z": "d_56_z", "bolster_z": "d_45_z"}
+
+
+class WorkingSpaceWarning(UserWarning):
+    """3-sigma suspension deflection exceeds a bump-stop clearance."""
+
+
+def frequency_grid(
+    f_min_hz: float, f_max_hz: float, n_freq: int = DEFAULT_N_FREQ
+) -> np.ndarray:
+    """Log-spaced grid (n_freq,) in Hz from GRID_F_LO_HZ to the upper band edge
+    of f_max_hz, covering the lower band edge of f_min_hz and 1-20 Hz."""
+    lo = min(GRID_F_LO_HZ, f_min_hz * 10 ** (-1 / 20))
+    hi = max(f_max_hz * 10 ** (1 / 20), TRANSMISSIBILITY_RANGE_HZ[1])
+    if int(n_freq) < 50:
+        raise ParameterError(f"n_freq: expected at least 50 frequencies, got {n_freq}")
+    return np.geomspace(lo, hi, int(n_freq))
+
+
+@dataclass(frozen=True)
+class RideSpectra:
+    """Response spectra of one design on one track at one speed.
+
+    f_hz: (n_freq,) Hz.  outputs: names of the response channels.
+    S_disp: (n_freq, n_out, n_out) complex one-sided displacement spectral
+    matrix, m^2/Hz.  psd_acc: {output: (n_freq,)} acceleration PSD, (m/s^2)^2/Hz.
+    """
+
+    f_hz: np.ndarray
+    outputs: tuple[str, ...]
+    S_disp: np.ndarray
+    speed_m_s: float
+    adjustments: tuple[str, ...]
+    dof_counts: Mapping[str, int]
+
+    def psd_acc(self, name: str) -> np.ndarray:
+        i = self.outputs.index(name)
+        w = 2 * np.pi * self.f_hz
+        return w**4 * self.S_disp[:, i, i].real
+
+    def psd_disp(self, name: str) -> np.ndarray:
+        i = self.outputs.index(name)
+        return self.S_disp[:, i, i].real
+
+    def transmissibility(self, out: str, ref: str) -> np.ndarray:
+        """H1 estimate S_out,ref / S_ref,ref (complex, (n_freq,))."""
+        i, j = self.outputs.index(out), self.outputs.index(ref)
+        return self.S_disp[:, i, j] / self.S_disp[:, j, j].real
+
+
+def ride_spectra(
+    design: Design,
+    speed_kmh: float | None = None,
+    track: str | None = None,
+    *,
+    n_freq: int = DEFAULT_N_FREQ,
+    extra_outputs: tuple[str, ...] = (),
+) -> RideSpectra:
+    """Response spectra at the seat, backrest, head and floor (plus extra outputs)."""
+    s = design.settings
+    speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
+    V = kmh_to_m_s(speed_kmh)
+    model = build_model(design, speed_kmh)
+    f = frequency_grid(s.f_min_hz, s.f_max_hz, n_freq)
+    outputs = _ACC_OUTPUTS + tuple(
+        name for name in model.selectors if name.startswith(tuple(_WORKING_SPACE))
+    ) + tuple(extra_outputs)
+    r = frf(model, f, outputs)
+    Sq = input_spectral_matrix(
+        s.track if track is None else track,
+        f,
+        V,
+        model.wheelset_x_m,
+        lateral_cross=s.lateral_cross,
+        vertical_cross=s.vertical_cross,
+        gamma_max=s.gamma_max,
+    )
+    H = r.H
+    S = H @ Sq.S @ np.conj(np.swapaxes(H, -1, -2))
+    return RideSpectra(f, outputs, S, V, tuple(Sq.adjustments), dict(model.dof_counts))
+
+
+@dataclass(frozen=True)
+class RideMetrics:
+    """Ride comfort of one design at one speed on one track (SI, Hz at the edges).
+
+    a_wz, a_wy: overall frequency-weighted r.m.s. acceleration at the seat
+    (Wk vertical, Wd lateral), continuous integral ∫|W|^2 G df, m/s^2.
+    a_wz_bands, a_wy_bands: the same from the 1/3-octave band sum, m/s^2.
+    a_v: vibration total value sqrt(k_y^2 a_wy^2 + k_z^2 a_wz^2), m/s^2, with
+    ``axis_factors`` (name ``axis_factor_set``).  comfort: ISO 2631-1 Annex C.
+    longest_exposure_h: longest of 1, 2.5, 4, 8 h for which the weighted band
+    spectrum stays inside the ISO 2631:1985 boundary (``exposure_boundary``) on
+    both axes; exposure_z_hz / exposure_y_hz: per exposure, the nominal band
+    frequencies (Hz) outside the boundary.
+    vsth_*, vbth_*: peak of |z_head/z_seat| and |z_head/z_backrest| in 1-20 Hz
+    (in the vehicle, H1 estimate), frequency Hz and magnitude; *_rigid_*: the
+    human model alone on a rigid seat and backrest.
+    sperling_z, sperling_y: Sperling Wz at the floor under the seat.
+    n_mv: EN 12299 mean comfort (spectral approximation) at the floor.
+    working_space: {element stage: 3 sigma deflection / bump-stop clearance}.
+    """
+
+    design: str
+    speed_kmh: float
+    track: str
+    a_wz: float
+    a_wy: float
+    a_v: float
+    a_wz_bands: float
+    a_wy_bands: float
+    axis_factors: Mapping[str, float]
+    axis_factor_set: str
+    comfort: str
+    longest_exposure_h: float
+    exposure_boundary: str
+    exposure_z_hz: Mapping[str, list[float]]
+    exposure_y_hz: Mapping[str, list[float]]
+    vsth_peak_hz: float
+    vsth_peak: float
+    vbth_peak_hz: float
+    vbth_peak: float
+    vsth_rigid_peak_hz: float
+    vsth_rigid_peak: float
+    vbth_rigid_peak_hz: float
+    vbth_rigid_peak: float
+    rms_seat_z: float
+    rms_seat_y: float
+    sperling_z: float
+    sperling_y: float
+    n_mv: float
+    working_space: Mapping[str, float]
+    dof_counts: Mapping[str, int]
+    f_min_hz: float
+    f_max_hz: float
+    n_freq: int
+    adjustments: tuple[str, ...] = ()
+    warnings: tuple[str, ...] = ()
+    extra: Mapping[str, float] = field(default_factory=dict)
+
+    #: numeric fields usable as study outputs and optimisation objectives
+    NUMERIC = (
+        "a_wz", "a_wy", "a_v", "a_wz_bands", "a_wy_bands", "longest_exposure_h",
+        "vsth_peak_hz", "vsth_peak", "vbth_peak_hz", "vbth_peak", "rms_seat_z",
+        "rms_seat_y", "sperling_z", "sperling_y", "n_mv",
+    )
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["axis_factors"] = dict(self.axis_factors)
+        d["working_space"] = dict(self.working_space)
+        d["dof_counts"] = dict(self.dof_counts)
+        d["exposure_z_hz"] = dict(self.exposure_z_hz)
+        d["exposure_y_hz"] = dict(self.exposure_y_hz)
+        d["adjustments"] = list(self.adjustments)
+        d["warnings"] = list(self.warnings)
+        d["extra"] = dict(self.extra)
+        return d
+
+    def to_json(self, **kw) -> str:
+        return json.dumps(self.to_dict(), **kw)
+
+    def value(self, name: str) -> float:
+        """A numeric metric by name (``working_space.primary_z`` style for dicts)."""
+        if name.startswith("working_space."):
+            return float(self.working_space[name.split(".", 1)[1]])
+        check_choice(name, "metric", self.NUMERIC + tuple(f"working_space.{k}" for k in _WORKING_SPACE))
+        return float(getattr(self, name))
+
+
+def _peak(f, mag, lo, hi) -> tuple[float, float]:
+    sel = (f >= lo) & (f <= hi)
+    i = int(np.argmax(mag[sel]))
+    return float(f[sel][i]), float(mag[sel][i])
+
+
+@dataclass(frozen=True)
+class RideAnalysis:
+    """Everything behind a RideMetrics: spectra, band values and curves.
+
+    bands: the 1/3-octave bands; band_rms_z/y: unweighted band r.m.s. (n_band,)
+    m/s^2; weighted_z/y: W_i a_i (n_band,) m/s^2; vsth, vbth, vsth_rigid:
+    complex transmissibility curves on spectra.f_hz.
+    """
+
+    metrics: RideMetrics
+    spectra: RideSpectra
+    bands: object
+    band_rms_z: np.ndarray
+    band_rms_y: np.ndarray
+    weighted_z: np.ndarray
+    weighted_y: np.ndarray
+    vsth: np.ndarray
+    vbth: np.ndarray
+    vsth_rigid: np.ndarray
+
+
+def evaluate(
+    design: Design | str,
+    speed_kmh: float | None = None,
+    track: str | None = None,
+    *,
+    axis_factors: str | None = None,
+    n_freq: int = DEFAULT_N_FREQ,
+    exposure_boundary: str = "fdp",
+) -> RideMetrics:
+    """Ride-comfort metrics of ``design`` (a Design or a design name/path).
+
+    speed_kmh, track, axis_factors default to the design's [evaluation]
+    settings.  Raises UnstableSystemError above the hunting speed,
+    SpectrumError for an invalid track spectral matrix, ParameterError for bad
+    names or values.  Emits WorkingSpaceWarning (and lists it in ``warnings``)
+    when a 3-sigma suspension deflection exceeds its bump-stop clearance.
+    """
+    return analyse(
+        design,
+        speed_kmh,
+        track,
+        axis_factors=axis_factors,
+        n_freq=n_freq,
+        exposure_boundary=exposure_boundary,
+    ).metrics
+
+
+def analyse(
+    design: Design | str,
+    speed_kmh: float | None = None,
+    track: str | None = None,
+    *,
+    axis_factors: str | None = None,
+    n_freq: int = DEFAULT_N_FREQ,
+    exposure_boundary: str = "fdp",
+) -> RideMetrics:
+    """Ride-comfort metrics of ``design`` (a Design or a design name/path).
+
+    speed_kmh, track, axis_factors default to the design's [evaluation]
+    settings.  Raises UnstableSystemError above the hunting speed,
+    SpectrumError for an invalid track spectral matrix, ParameterError for bad
+    names or values.  Emits WorkingSpaceWarning (and lists it in ``warnings``)
+    when a 3-sigma suspension deflection exceeds its bump-stop clearance.
+    """
+    if not isinstance(design, Design):
+        design = load_design(design)
+    s = design.settings
+    speed_kmh = s.speed_kmh if speed_kmh is None else check_positive(speed_kmh, "speed_kmh", "km/h")
+    track_name = s.track if track is None else track
+    factor_set = s.axis_factors if axis_factors is None else axis_factors
+    check_choice(factor_set, "axis_factors", iso2631.AXIS_FACTORS)
+    factors = dict(iso2631.AXIS_FACTORS[factor_set])
+
+    sp = ride_spectra(design, speed_kmh, track_name, n_freq=n_freq)
+    f = sp.f_hz
+    Gz, Gy = sp.psd_acc("seat_z"), sp.psd_acc("seat_y")
+    bands = iso2631.third_octave_bands(s.f_min_hz, s.f_max_hz)
+    lo, hi = float(bands.lower_hz[0]), float(bands.upper_hz[-1])
+
+    a_wz = math.sqrt(iso2631.weighted_mean_square(f, Gz, "Wk", lo, hi))
+    a_wy = math.sqrt(iso2631.weighted_mean_square(f, Gy, "Wd", lo, hi))
+    bz = np.sqrt(iso2631.band_mean_square(f, Gz, bands))
+    by = np.sqrt(iso2631.band_mean_square(f, Gy, bands))
+    wz_b = iso2631.band_weights("Wk", bands) * bz
+    wy_b = iso2631.band_weights("Wd", bands) * by
+    a_wz_b = float(np.sqrt(np.sum(wz_b**2)))
+    a_wy_b = float(np.sqrt(np.sum(wy_b**2)))
+    a_v = iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, factors)
+
+    exz = iso2631.assess_exposure(bands, wz_b, "z", boundary=exposure_boundary)
+    exy = iso2631.assess_exposure(bands, wy_b, "y", boundary=exposure_boundary)
+
+    def _ex(e):
+        return {f"{t:g}h": [float(x) for x in hz] for t, hz in zip(e.exposures_h, e.exceeding_hz)}
+
+    t_lo, t_hi = TRANSMISSIBILITY_RANGE_HZ
+    vsth = np.abs(sp.transmissibility("head_z", "seat_z"))
+    vbth = np.abs(sp.transmissibility("head_z", "backrest_z"))
+    vsth_f, vsth_p = _peak(f, vsth, t_lo, t_hi)
+    vbth_f, vbth_p = _peak(f, vbth, t_lo, t_hi)
+    human = build_human_model(design, inputs="separate")
+    rh = frf(human, f, ["head_z"])
+    together = np.abs(rh.H[:, 0, 0] + rh.H[:, 0, 1])  # seat and backrest moving together
+    vr_f, vr_p = _peak(f, together, t_lo, t_hi)
+    br_f, br_p = _peak(f, np.abs(rh.H[:, 0, 1]), t_lo, t_hi)
+
+    Gfz, Gfy = sp.psd_acc("floor_z"), sp.psd_acc("floor_y")
+    wz_sp = float(iso2631.sperling_wz(f, Gfz, "z"))
+    wy_sp = float(iso2631.sperling_wz(f, Gfy, "y"))
+    a_wb = math.sqrt(iso2631.weighted_mean_square(f, Gfz, "Wb", lo, hi))
+    a_wd_y = math.sqrt(iso2631.weighted_mean_square(f, Gfy, "Wd", lo, hi))
+    n_mv = float(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
+
+    ws = {}
+    notes = []
+    p = design.values()
+    for stage, clearance in _WORKING_SPACE.items():
+        names = [o for o in sp.outputs if o.startswith(stage)]
+        sig = max(math.sqrt(iso2631.integrate_psd(f, sp.psd_disp(o), f[0], f[-1])) for o in names)
+        ratio = 3 * sig / p[clearance]
+        ws[stage] = float(ratio)
+        if ratio > 1:
+            msg = (
+                f"{stage} spring: 3-sigma deflection {3 * sig * 1e3:.1f} mm exceeds the bump-stop "
+                f"clearance {clearance} = {p[clearance] * 1e3:.1f} mm: the stops will be hit and "
+                "the linear result is not valid"
+            )
+            notes.append(msg)
+            warnings.warn(msg, WorkingSpaceWarning, stacklevel=2)
+
+    metrics = RideMetrics(
+        design=design.name,
+        speed_kmh=float(speed_kmh),
+        track=str(track_name),
+        a_wz=a_wz,
+        a_wy=a_wy,
+        a_v=float(a_v),
+        a_wz_bands=a_wz_b,
+        a_wy_bands=a_wy_b,
+        axis_factors=factors,
+        axis_factor_set=factor_set,
+        comfort=iso2631.comfort_label(a_v),
+        longest_exposure_h=float(min(exz.longest_exposure_h, exy.longest_exposure_h)),
+        exposure_boundary=exposure_boundary,
+        exposure_z_hz=_ex(exz),
+        exposure_y_hz=_ex(exy),
+        vsth_peak_hz=vsth_f,
+        vsth_peak=vsth_p,
+        vbth_peak_hz=vbth_f,
+        vbth_peak=vbth_p,
+        vsth_rigid_peak_hz=vr_f,
+        vsth_rigid_peak=vr_p,
+        vbth_rigid_peak_hz=br_f,
+        vbth_rigid_peak=br_p,
+        rms_seat_z=math.sqrt(iso2631.integrate_psd(f, Gz, lo, hi)),
+        rms_seat_y=math.sqrt(iso2631.integrate_psd(f, Gy, lo, hi)),
+        sperling_z=wz_sp,
+        sperling_y=wy_sp,
+        n_mv=n_mv,
+        working_space=ws,
+        dof_counts=dict(sp.dof_counts),
+        f_min_hz=s.f_min_hz,
+        f_max_hz=s.f_max_hz,
+        n_freq=int(n_freq),
+        adjustments=sp.adjustments,
+        warnings=tuple(notes),
+    )
+    return RideAnalysis(
+        metrics=metrics,
+        spectra=sp,
+        bands=bands,
+        band_rms_z=bz,
+        band_rms_y=by,
+        weighted_z=wz_b,
+        weighted_y=wy_b,
+        vsth=sp.transmissibility("head_z", "seat_z"),
+        vbth=sp.transmissibility("head_z", "backrest_z"),
+        vsth_rigid=rh.H[:, 0, 0] + rh.H[:, 0, 1],
+    )
