@@ -18,6 +18,7 @@ Pipeline (paper eqs 14-19, ISO 2631-1:1997):
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import warnings
@@ -30,8 +31,9 @@ from . import iso2631
 from ._design import Design, load_design
 from ._frf import frf
 from ._model import build_human_model, build_model, kmh_to_m_s
+from ._response import lagged_response
 from ._validation import ParameterError, check_choice, check_positive
-from .track._inputs import input_spectral_matrix
+from .track import input_spectral_matrix
 
 __all__ = [
     "RideMetrics",
@@ -48,7 +50,7 @@ __all__ = [
 
 #: number of log-spaced frequencies; docs/PERFORMANCE.md shows the error of a_v
 #: against a 20 000-point reference as a function of the grid size
-DEFAULT_N_FREQ = 1200
+DEFAULT_N_FREQ = 600
 #: lowest frequency of the grid (Hz): the working-space variances need the
 #: low-frequency response; ride metrics start at the band edge of f_min_hz
 GRID_F_LO_HZ = 0.1
@@ -74,16 +76,50 @@ class WorkingSpaceWarning(UserWarning):
     """3-sigma suspension deflection exceeds a bump-stop clearance."""
 
 
+@functools.lru_cache(maxsize=32)
 def frequency_grid(
     f_min_hz: float, f_max_hz: float, n_freq: int = DEFAULT_N_FREQ
 ) -> np.ndarray:
-    """Log-spaced grid (n_freq,) in Hz from GRID_F_LO_HZ to the upper band edge
-    of f_max_hz, covering the lower band edge of f_min_hz and 1-20 Hz."""
-    lo = min(GRID_F_LO_HZ, f_min_hz * 10 ** (-1 / 20))
-    hi = max(f_max_hz * 10 ** (1 / 20), TRANSMISSIBILITY_RANGE_HZ[1])
+    """Log-spaced grid (n_freq,) in Hz from GRID_F_LO_HZ to the exact upper band
+    edge of the band of f_max_hz, covering the lower edge of f_min_hz and 1-20 Hz.
+    (Read-only: the result is cached.)"""
     if int(n_freq) < 50:
         raise ParameterError(f"n_freq: expected at least 50 frequencies, got {n_freq}")
-    return np.geomspace(lo, hi, int(n_freq))
+    bands = iso2631.third_octave_bands(f_min_hz, f_max_hz)
+    lo = min(GRID_F_LO_HZ, float(bands.lower_hz[0]))
+    hi = max(float(bands.upper_hz[-1]), TRANSMISSIBILITY_RANGE_HZ[1])
+    f = np.geomspace(lo, hi, int(n_freq))
+    f.flags.writeable = False
+    return f
+
+
+@functools.lru_cache(maxsize=64)
+def _input_psd(track, f_key, speed_m_s, wheelset_x_m, lateral_cross, vertical_cross, gamma_max):
+    """Input spectral matrix, cached: it depends on the track, the speed and the
+    wheelset positions only, not on the suspension (studies vary the latter)."""
+    f = frequency_grid(*f_key)
+    return input_spectral_matrix(
+        track, f, speed_m_s, list(wheelset_x_m),
+        lateral_cross=lateral_cross, vertical_cross=vertical_cross, gamma_max=gamma_max,
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _rigid_seat_frf(human_values: tuple, f_key) -> np.ndarray:
+    """Head FRF (n_freq, 2) of the human alone on a rigid seat and backrest, cached
+    on the human parameter values (most studies do not vary them)."""
+    f = frequency_grid(*f_key)
+    human = build_human_model(dict(human_values), inputs="separate")
+    return frf(human, f, ["head_z"]).H[:, 0, :]
+
+
+def _human_key(design: Design) -> tuple:
+    from dataclasses import fields
+
+    from ._components import HumanBody
+
+    v = design.values()
+    return tuple((f.name, v[f.name]) for f in fields(HumanBody))
 
 
 @dataclass(frozen=True)
@@ -91,30 +127,42 @@ class RideSpectra:
     """Response spectra of one design on one track at one speed.
 
     f_hz: (n_freq,) Hz.  outputs: names of the response channels.
-    S_disp: (n_freq, n_out, n_out) complex one-sided displacement spectral
-    matrix, m^2/Hz.  psd_acc: {output: (n_freq,)} acceleration PSD, (m/s^2)^2/Hz.
+    He: (n_freq, n_out, 4) complex displacement response to the leading
+    wheelset's rail inputs with the lags of the others (m/m); B: (n_freq, 4, 4)
+    their one-sided spectral matrix, m^2/Hz; so S_yy = He B He^H
+    (ridecore._response).
     """
 
     f_hz: np.ndarray
     outputs: tuple[str, ...]
-    S_disp: np.ndarray
+    He: np.ndarray
+    B: np.ndarray
     speed_m_s: float
     adjustments: tuple[str, ...]
     dof_counts: Mapping[str, int]
 
-    def psd_acc(self, name: str) -> np.ndarray:
-        i = self.outputs.index(name)
-        w = 2 * np.pi * self.f_hz
-        return w**4 * self.S_disp[:, i, i].real
+    def cross(self, a: str, b: str) -> np.ndarray:
+        """Displacement cross-spectrum S_ab (n_freq,) complex, m^2/Hz."""
+        i, j = self.outputs.index(a), self.outputs.index(b)
+        return np.einsum("fk,fkl,fl->f", self.He[:, i], self.B, np.conj(self.He[:, j]))
 
     def psd_disp(self, name: str) -> np.ndarray:
-        i = self.outputs.index(name)
-        return self.S_disp[:, i, i].real
+        """Displacement PSD (n_freq,), m^2/Hz."""
+        return self.cross(name, name).real
+
+    def psd_acc(self, name: str) -> np.ndarray:
+        """Acceleration PSD (n_freq,), (m/s^2)^2/Hz: w^4 times the displacement PSD."""
+        w = 2 * np.pi * self.f_hz
+        return w**4 * self.psd_disp(name)
+
+    @property
+    def S_disp(self) -> np.ndarray:
+        """Full displacement spectral matrix (n_freq, n_out, n_out), m^2/Hz."""
+        return self.He @ self.B @ np.conj(np.swapaxes(self.He, -1, -2))
 
     def transmissibility(self, out: str, ref: str) -> np.ndarray:
         """H1 estimate S_out,ref / S_ref,ref (complex, (n_freq,))."""
-        i, j = self.outputs.index(out), self.outputs.index(ref)
-        return self.S_disp[:, i, j] / self.S_disp[:, j, j].real
+        return self.cross(out, ref) / self.psd_disp(ref)
 
 
 def ride_spectra(
@@ -130,23 +178,22 @@ def ride_spectra(
     speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
     V = kmh_to_m_s(speed_kmh)
     model = build_model(design, speed_kmh)
-    f = frequency_grid(s.f_min_hz, s.f_max_hz, n_freq)
+    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
+    f = frequency_grid(*f_key)
     outputs = _ACC_OUTPUTS + tuple(
         name for name in model.selectors if name.startswith(tuple(_WORKING_SPACE))
     ) + tuple(extra_outputs)
-    r = frf(model, f, outputs)
-    Sq = input_spectral_matrix(
+    Sq = _input_psd(
         s.track if track is None else track,
-        f,
+        f_key,
         V,
-        model.wheelset_x_m,
-        lateral_cross=s.lateral_cross,
-        vertical_cross=s.vertical_cross,
-        gamma_max=s.gamma_max,
+        tuple(model.wheelset_x_m),
+        s.lateral_cross,
+        s.vertical_cross,
+        s.gamma_max,
     )
-    H = r.H
-    S = H @ Sq.S @ np.conj(np.swapaxes(H, -1, -2))
-    return RideSpectra(f, outputs, S, V, tuple(Sq.adjustments), dict(model.dof_counts))
+    He, B = lagged_response(model, f, outputs, Sq)
+    return RideSpectra(f, outputs, He, B, V, tuple(Sq.adjustments), dict(model.dof_counts))
 
 
 @dataclass(frozen=True)
@@ -238,9 +285,18 @@ class RideMetrics:
 
 
 def _peak(f, mag, lo, hi) -> tuple[float, float]:
-    sel = (f >= lo) & (f <= hi)
-    i = int(np.argmax(mag[sel]))
-    return float(f[sel][i]), float(mag[sel][i])
+    """Peak (f_hz, value) of mag within [lo, hi], refined by a parabola through the
+    three samples around the maximum in log f (the grid is log-spaced)."""
+    sel = np.flatnonzero((f >= lo) & (f <= hi))
+    i = sel[int(np.argmax(mag[sel]))]
+    if 0 < i < f.size - 1 and sel[0] < i < sel[-1]:
+        x = np.log(f[i - 1 : i + 2])
+        y = mag[i - 1 : i + 2]
+        a, b, c = np.polyfit(x - x[1], y, 2)
+        if a < 0:
+            dx = float(np.clip(-b / (2 * a), x[0] - x[1], x[2] - x[1]))
+            return float(np.exp(x[1] + dx)), float(c + b * dx + a * dx * dx)
+    return float(f[i]), float(mag[i])
 
 
 @dataclass(frozen=True)
@@ -344,11 +400,10 @@ def analyse(
     vbth = np.abs(sp.transmissibility("head_z", "backrest_z"))
     vsth_f, vsth_p = _peak(f, vsth, t_lo, t_hi)
     vbth_f, vbth_p = _peak(f, vbth, t_lo, t_hi)
-    human = build_human_model(design, inputs="separate")
-    rh = frf(human, f, ["head_z"])
-    together = np.abs(rh.H[:, 0, 0] + rh.H[:, 0, 1])  # seat and backrest moving together
+    Hh = _rigid_seat_frf(_human_key(design), (s.f_min_hz, s.f_max_hz, int(n_freq)))
+    together = np.abs(Hh[:, 0] + Hh[:, 1])  # seat and backrest moving together
     vr_f, vr_p = _peak(f, together, t_lo, t_hi)
-    br_f, br_p = _peak(f, np.abs(rh.H[:, 0, 1]), t_lo, t_hi)
+    br_f, br_p = _peak(f, np.abs(Hh[:, 1]), t_lo, t_hi)
 
     Gfz, Gfy = sp.psd_acc("floor_z"), sp.psd_acc("floor_y")
     wz_sp = float(iso2631.sperling_wz(f, Gfz, "z"))
@@ -421,5 +476,5 @@ def analyse(
         weighted_y=wy_b,
         vsth=sp.transmissibility("head_z", "seat_z"),
         vbth=sp.transmissibility("head_z", "backrest_z"),
-        vsth_rigid=rh.H[:, 0, 0] + rh.H[:, 0, 1],
+        vsth_rigid=Hh[:, 0] + Hh[:, 1],
     )

@@ -34,7 +34,14 @@ from scipy.sparse.csgraph import connected_components
 
 from ._validation import ParameterError, UnstableSystemError, check_name
 
-__all__ = ["FrfResult", "frf", "coupling_blocks", "state_matrix", "check_stability"]
+__all__ = [
+    "FrfResult",
+    "frf",
+    "coupling_blocks",
+    "modal_factors",
+    "state_matrix",
+    "check_stability",
+]
 
 #: condition number of the eigenvector matrix above which a block is solved
 #: directly: the modal route loses about log10(cond) digits, so 1e6 keeps the
@@ -163,8 +170,12 @@ def _direct(M, C, K, Bk, Bc, S, w) -> np.ndarray:
     return S @ X
 
 
-def _modal(M, C, K, Bk, Bc, S, w, speed_m_s):
-    """Modal evaluation of one block; returns H or None if ill-conditioned."""
+def modal_factors(M, C, K, Bk, Bc, S, speed_m_s=None):
+    """Modal factors of one block, or None if its eigenvectors are ill-conditioned.
+
+    Returns (lam (..., 2n), L (..., n_out, 2n), Rk (..., 2n, n_in), Rc (..., 2n, n_in))
+    with H(w) = L diag(1/(iw - lam)) (Rk + iw Rc).  Raises UnstableSystemError.
+    """
     n = M.shape[-1]
     A = state_matrix(M, C, K)
     lam, V = np.linalg.eig(A)
@@ -176,6 +187,15 @@ def _modal(M, C, K, Bk, Bc, S, w, speed_m_s):
     Rk = np.linalg.solve(V, rhs_k.astype(complex))  # (..., 2n, n_in)
     Rc = np.linalg.solve(V, rhs_c.astype(complex))
     L = S @ V[..., :n, :]  # (..., n_out, 2n)
+    return lam, L, Rk, Rc
+
+
+def _modal(M, C, K, Bk, Bc, S, w, speed_m_s):
+    """Modal evaluation of one block; returns H or None if ill-conditioned."""
+    factors = modal_factors(M, C, K, Bk, Bc, S, speed_m_s)
+    if factors is None:
+        return None
+    lam, L, Rk, Rc = factors
     g = 1.0 / ((1j * w)[:, None] - lam[..., None, :])  # (..., n_freq, 2n)
     LG = L[..., None, :, :] * g[..., :, None, :]  # (..., n_freq, n_out, 2n)
     H = LG @ Rk[..., None, :, :]

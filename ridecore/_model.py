@@ -200,9 +200,10 @@ def _assemble(g: Mapping[str, float], track_elements: str):
         )
         asm.add_body(Body(f"sleeper_{i}", (xw, 0.0, z_rail), ("z",), par("m_s", factor=2.0)))
 
+    # input order as ridecore.track.input_names: per wheelset z_L, z_R, y_L, y_R
     for i in range(1, 5):
-        for side in SIDES:
-            for d in ("z", "y"):
+        for d in ("z", "y"):
+            for side in SIDES:
                 asm.add_input(f"w{i}_{d}_{side}")
 
     # --- seat and human (paper Tables 1-2) -----------------------------------------
@@ -296,13 +297,14 @@ def _add_human(asm: Assembly, P, supports: Mapping[str, object]) -> None:
                        par(f"k_{code}_{axis}"), par(f"c_{code}_{axis}"))
 
 
-def build_human_model(design: Design, *, inputs: str = "together") -> Model:
+def build_human_model(design: Design | Mapping[str, float], *, inputs: str = "together") -> Model:
     """The human model alone on a rigid seat and backrest (biodynamic definition).
 
     inputs="together": one input ``base_z`` moves seat and backrest vertically
     together (seat-to-head transmissibility = head.z/base_z);
     inputs="separate": inputs ``seat_z`` and ``backrest_z``.
-    Longitudinal seat/backrest motion is zero.
+    Longitudinal seat/backrest motion is zero.  ``design`` may also be a mapping
+    holding (at least) the HumanBody parameter values.
     """
     check_choice(inputs, "inputs", ("together", "separate"))
     asm = Assembly()
@@ -321,7 +323,8 @@ def build_human_model(design: Design, *, inputs: str = "together") -> Model:
         "backrest": {"z": Ground(back_in), "x": Ground()},
     })
     pm = asm.build()
-    mats = pm.evaluate(design.values(), 1.0)
+    values = design.values() if isinstance(design, Design) else dict(design)
+    mats = pm.evaluate(values, 1.0)
     sel = {}
     for k, d in enumerate(pm.dofs):
         row = np.zeros(len(pm.dofs))
@@ -331,7 +334,9 @@ def build_human_model(design: Design, *, inputs: str = "together") -> Model:
     return Model(M=mats["M"], C=mats["C"], K=mats["K"], Kq=mats["Kq"], Cq=mats["Cq"],
                  dofs=pm.dofs, inputs=pm.inputs, selectors=sel,
                  dof_counts={"track": 0, "vehicle": 0, "human": len(pm.dofs)},
-                 wheelset_x_m=(), speed_m_s=1.0, design=design, meta={"rigid_seat": inputs})
+                 wheelset_x_m=(), speed_m_s=1.0,
+                 design=design if isinstance(design, Design) else None,
+                 meta={"rigid_seat": inputs})
 
 
 def _contact(asm: Assembly, i, ws, rail, xw, s, side, z_ws, z_rail, r0, b0, lam):

@@ -1,0 +1,94 @@
+"""Response spectral matrices under lagged track input, without forming S_qq H^H.
+
+Every wheelset sees the same rail profile delayed by tau_w, so the input
+spectral matrix (see ridecore.track) factorises per frequency as
+
+    S_qq = (p p^H) kron B,     p_w = exp(-i w tau_w),   B = blockdiag(B_z, B_y)
+
+with B (4, 4) the left/right spectra of one wheelset.  Then
+
+    S_yy = H S_qq H^H = H_e B H_e^H,    H_e = sum_w p_w H[:, :, inputs of w]   (n_out, 4)
+
+and in modal form H_e(w) = L diag(1/(iw - lam)) sum_w p_w (Rk + iw Rc)_w, so
+the n_in = 16 input columns collapse to 4 before the output product: the cost
+falls by the number of wheelsets.  Equal to the general H S_qq H^H to round-off
+(tests/test_response.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._frf import _direct, coupling_blocks, modal_factors
+
+__all__ = ["lagged_response", "lagged_response_spectra", "lag_factors"]
+
+
+def lag_factors(inputs) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
+    """(p (n_freq, n_w), B (n_freq, 4, 4), names per wheelset) of an InputPSD."""
+    f = inputs.f_hz
+    w = 2 * np.pi * f
+    p = np.exp(-1j * w[:, None] * np.asarray(inputs.lags_s)[None, :])
+    t = inputs.track
+    nf = f.size
+    B = np.zeros((nf, 4, 4))
+    B[:, 0, 0] = B[:, 1, 1] = t.vertical
+    B[:, 0, 1] = B[:, 1, 0] = t.vertical_cross
+    B[:, 2, 2] = B[:, 3, 3] = t.lateral
+    B[:, 2, 3] = B[:, 3, 2] = t.lateral_cross
+    n_w = p.shape[1]
+    names = [list(inputs.names[4 * k : 4 * k + 4]) for k in range(n_w)]
+    return p, B, names
+
+
+def lagged_response_spectra(model, f_hz, outputs, inputs) -> np.ndarray:
+    """Displacement spectral matrix S_yy (n_freq, n_out, n_out), m^2/Hz one-sided.
+
+    model: an unbatched Model; f_hz must equal inputs.f_hz; outputs: names or
+    rows; inputs: a ridecore.track.InputPSD (its names order the columns).
+    """
+    He, B = lagged_response(model, f_hz, outputs, inputs)
+    return He @ B @ np.conj(np.swapaxes(He, -1, -2))
+
+
+def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]:
+    """(H_e (n_freq, n_out, 4), B (n_freq, 4, 4)) with S_yy = H_e B H_e^H.
+
+    H_e is the displacement response (m/m) to the leading wheelset's four rail
+    inputs with every trailing wheelset seeing them delayed; B their one-sided
+    spectral matrix, m^2/Hz.
+    """
+    f = np.asarray(f_hz, dtype=float)
+    if f.shape != inputs.f_hz.shape or not np.array_equal(f, inputs.f_hz):
+        raise ValueError("f_hz must be the grid of the input spectral matrix")
+    w = 2 * np.pi * f
+    p, B, per_w = lag_factors(inputs)
+    n_w = p.shape[1]
+    cols = np.array([[model.inputs.index(n) for n in names] for names in per_w])  # (n_w, 4)
+    S = model.output_rows(outputs)
+    Bk = model.Kq[:, cols.ravel()]
+    Bc = model.Cq[:, cols.ravel()]
+    # frequency-last layout inside the loop so every product is one contiguous GEMM
+    He = np.zeros((S.shape[0], 4, f.size), dtype=complex)
+    pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
+    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([Bk, Bc], -1), S):
+        sub = np.ix_(idx, idx)
+        Mb, Cb, Kb = model.M[sub], model.C[sub], model.K[sub]
+        Bkb, Bcb, Sb = Bk[idx], Bc[idx], S[:, idx]
+        factors = modal_factors(Mb, Cb, Kb, Bkb, Bcb, Sb, model.speed_m_s)
+        if factors is None:  # ill-conditioned eigenvectors: direct solve of this block
+            Hb = _direct(Mb, Cb, Kb, Bkb, Bcb, Sb, w).reshape(f.size, S.shape[0], n_w, 4)
+            He += np.einsum("fw,fowk->okf", p, Hb, optimize=True)
+            continue
+        lam, L, Rk, Rc = factors
+        two_n = lam.size
+        # sum over wheelsets: (2n, 4, n_w) @ (n_w, n_freq) -> (2n, 4, n_freq)
+        Reff = np.swapaxes(Rk.reshape(two_n, n_w, 4), 1, 2) @ pT
+        if np.any(Bcb):
+            Reff = Reff + (1j * w) * (np.swapaxes(Rc.reshape(two_n, n_w, 4), 1, 2) @ pT)
+        g = 1.0 / ((1j * w)[None, :] - lam[:, None])  # (2n, n_freq)
+        X = Reff * g[:, None, :]
+        He += (L @ X.reshape(two_n, 4 * f.size)).reshape(L.shape[0], 4, f.size)
+    # public layout: frequency first, matrix axes last (a view, no copy)
+    He = np.moveaxis(He, 2, 0)
+    return He, B
