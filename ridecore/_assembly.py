@@ -111,11 +111,16 @@ class ParametricMatrices:
         Returns arrays of shape (..., rows, cols), the batch shape being that of
         the broadcast parameter values.
         """
+        coefs = {
+            name: [np.asarray(f(values, speed_m_s), dtype=float) for f in self.coefs[name]]
+            for name in self.bases
+        }
+        # one batch shape for every matrix, even those no batched parameter touches
+        batch = np.broadcast_shapes(*(c.shape for cs in coefs.values() for c in cs))
         out = {}
         for name, basis in self.bases.items():
-            c = [np.asarray(f(values, speed_m_s), dtype=float) for f in self.coefs[name]]
-            c = np.stack(np.broadcast_arrays(*c), axis=-1)  # (..., n_terms)
-            out[name] = np.tensordot(c, basis, axes=(-1, 0))
+            c = np.stack([np.broadcast_to(x, batch) for x in coefs[name]], axis=-1)
+            out[name] = np.tensordot(c, basis, axes=(-1, 0))  # (..., rows, cols)
         return out
 
 

@@ -425,6 +425,21 @@ def _selectors(asm: Assembly, pm: ParametricMatrices, seat_P) -> dict[str, np.nd
     return sel
 
 
+def _check_batch_values(name: str, arr: np.ndarray) -> None:
+    """The kind checks of ridecore._components, for every entry of a batch."""
+    from ._components import NONNEGATIVE_KINDS, POSITIVE_KINDS, parameter_kinds, parameter_units
+
+    kind, unit = parameter_kinds()[name], parameter_units()[name]
+    if arr.ndim != 1 or arr.size == 0:
+        raise ParameterError(f"{name}: expected a 1-d array of values in {unit}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name}: expected finite values in {unit}, got non-finite entries")
+    if kind in POSITIVE_KINDS and np.any(arr <= 0):
+        raise ParameterError(f"{name}: expected positive values in {unit}, got {arr.min():g} {unit}")
+    if kind in NONNEGATIVE_KINDS and np.any(arr < 0):
+        raise ParameterError(f"{name}: expected non-negative values in {unit}, got {arr.min():g} {unit}")
+
+
 def build_model(
     design: Design,
     speed_kmh: float | None = None,
@@ -457,6 +472,7 @@ def build_model(
                     "(it changes the assembly basis; build one model per value)"
                 )
             arr = np.asarray(v, dtype=float)
+            _check_batch_values(k, arr)
             values[k] = arr
     geometry = tuple((k, float(values[k])) for k in GEOMETRY_PARAMETERS)
     pm, selectors, counts, ws_x = _parametric(geometry, te)

@@ -1,0 +1,60 @@
+"""Whole-body vibration metrics from acceleration spectra (ISO 2631, EN 12299, Sperling).
+
+Conventions: frequencies in Hz are ``f_hz``; accelerations in m/s²; one-sided
+PSDs in (m/s²)²/Hz with shape (..., n_freq), batch axes first and frequency last.
+
+- Weightings: :func:`weighting`, :data:`WEIGHTINGS` (ISO 2631-1:1997 / ISO 8041-1:2017).
+- Bands and integrals: :class:`ThirdOctaveBands`, :func:`third_octave_bands`,
+  :func:`band_mean_square`, :func:`integrate_psd`, :func:`weighted_mean_square`,
+  :func:`band_weights`.
+- Comfort: :data:`AXIS_FACTORS`, :func:`vibration_total_value`, :func:`comfort_label`
+  (ISO 2631-1:1997 6.5, 8.2.3 and Annex C).
+- Exposure boundaries [R values]: :func:`fdp_boundary`, :func:`reduced_comfort_boundary`,
+  :class:`ExposureAssessment`, :func:`assess_exposure` (ISO 2631-1:1985).
+- Railway indices: :func:`sperling_wz`, :func:`sperling_label`,
+  :func:`mean_comfort_nmv`, :func:`nmv_label`.
+
+"Sharma & Sharma" in the docstrings is R. C. Sharma and S. K. Sharma, "Ride
+analysis of track-vehicle-human body interaction subjected to random excitation",
+the paper this project reproduces (eqs. (16)-(19), Figs 10-11).
+"""
+
+from ._bands import (
+    ThirdOctaveBands,
+    band_mean_square,
+    band_weights,
+    integrate_psd,
+    third_octave_bands,
+    weighted_mean_square,
+)
+from ._boundaries import (
+    ExposureAssessment,
+    assess_exposure,
+    fdp_boundary,
+    reduced_comfort_boundary,
+)
+from ._comfort import AXIS_FACTORS, comfort_label, vibration_total_value
+from ._indices import mean_comfort_nmv, nmv_label, sperling_label, sperling_wz
+from ._weighting import WEIGHTINGS, weighting
+
+__all__ = [
+    "WEIGHTINGS",
+    "weighting",
+    "ThirdOctaveBands",
+    "third_octave_bands",
+    "band_mean_square",
+    "integrate_psd",
+    "weighted_mean_square",
+    "band_weights",
+    "AXIS_FACTORS",
+    "vibration_total_value",
+    "comfort_label",
+    "fdp_boundary",
+    "reduced_comfort_boundary",
+    "ExposureAssessment",
+    "assess_exposure",
+    "sperling_wz",
+    "sperling_label",
+    "mean_comfort_nmv",
+    "nmv_label",
+]

@@ -31,14 +31,15 @@ __all__ = [
     "band_weights",
 ]
 
-# ISO 266:1997 preferred one-third-octave mantissas (R10 series); strings so that
-# "6.3e-1" parses to the double nearest 0.63 rather than 6.3*0.1 = 0.6300000000000001.
-_MANTISSAS = ("1", "1.25", "1.6", "2", "2.5", "3.15", "4", "5", "6.3", "8")
+# ISO 266:1997 preferred one-third-octave frequencies (R10 series) × 100, as integers:
+# an exact integer times or divided by an exact power of ten is rounded once, to the
+# double nearest the decimal (0.63, not 6.3*0.1 = 0.6300000000000001).
+_MANTISSAS_X100 = np.array([100, 125, 160, 200, 250, 315, 400, 500, 630, 800], dtype=float)
 _OUTSIDE = ("raise", "zero")
 # Exact outer edges of the nominal 0.5-80 Hz bands (n = -3 ... 19): the
 # ISO 2631-1:1997 frequency range for health, comfort and perception.
-F_LO_0P5_HZ = 10.0 ** (-7 / 20)
-F_HI_80_HZ = 10.0 ** (39 / 20)
+_F_LO_HZ = 10.0 ** (-7 / 20)
+_F_HI_HZ = 10.0 ** (39 / 20)
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -97,7 +98,9 @@ def third_octave_bands(f_min_hz: float = 0.5, f_max_hz: float = 80.0) -> ThirdOc
             f"f_min_hz, f_max_hz: expected f_min_hz <= f_max_hz, got [{lo:g}, {hi:g}] Hz"
         )
     n = np.arange(int(np.floor(10 * np.log10(lo))) - 1, int(np.ceil(10 * np.log10(hi))) + 2)
-    nominal = np.array([float(f"{_MANTISSAS[k % 10]}e{k // 10}") for k in n])
+    e = n // 10 - 2
+    m = _MANTISSAS_X100[n % 10]
+    nominal = np.where(e >= 0, m * 10.0 ** np.abs(e), m / 10.0 ** np.abs(e))
     # relative slack so that a caller's 0.1*5 or 25/1e0 selects the band it names
     keep = (nominal >= lo * (1 - 1e-9)) & (nominal <= hi * (1 + 1e-9))
     if not keep.any():
@@ -113,6 +116,14 @@ def third_octave_bands(f_min_hz: float = 0.5, f_max_hz: float = 80.0) -> ThirdOc
         lower_hz=_readonly(10.0 ** ((2 * n - 1) / 20)),
         upper_hz=_readonly(10.0 ** ((2 * n + 1) / 20)),
     )
+
+
+def _check_bands(bands) -> None:
+    if not isinstance(bands, ThirdOctaveBands):
+        raise ParameterError(
+            "bands: expected a ThirdOctaveBands (see third_octave_bands), "
+            f"got {type(bands).__name__}"
+        )
 
 
 def _check_spectrum(f_hz, psd) -> tuple[np.ndarray, np.ndarray]:
@@ -198,7 +209,9 @@ def integrate_psd(f_hz, psd, f_lo_hz: float, f_hi_hz: float, *, outside: str = "
     lo = check_finite(f_lo_hz, "f_lo_hz", "Hz")
     hi = check_finite(f_hi_hz, "f_hi_hz", "Hz")
     if not lo < hi:
-        raise ParameterError(f"f_lo_hz, f_hi_hz: expected f_lo_hz < f_hi_hz, got [{lo:g}, {hi:g}] Hz")
+        raise ParameterError(
+            f"f_lo_hz, f_hi_hz: expected f_lo_hz < f_hi_hz, got [{lo:g}, {hi:g}] Hz"
+        )
     x = _edges(f, np.array([lo, hi]), outside)
     prim = _primitive(f, p, x)
     return (prim[..., 1] - prim[..., 0])[()]
@@ -229,10 +242,7 @@ def band_mean_square(f_hz, psd, bands: ThirdOctaveBands, *, outside: str = "rais
         [lower_hz[0], upper_hz[-1]] to rounding (absolute error ~ 1e-16 × total).
     """
     f, p = _check_spectrum(f_hz, psd)
-    if not isinstance(bands, ThirdOctaveBands):
-        raise ParameterError(
-            f"bands: expected a ThirdOctaveBands (see third_octave_bands), got {type(bands).__name__}"
-        )
+    _check_bands(bands)
     edges = np.append(bands.lower_hz, bands.upper_hz[-1])  # contiguous: upper[i] == lower[i+1]
     prim = _primitive(f, p, _edges(f, edges, outside))
     return np.diff(prim, axis=-1)
@@ -242,8 +252,8 @@ def weighted_mean_square(
     f_hz,
     psd,
     name: str,
-    f_lo_hz: float = F_LO_0P5_HZ,
-    f_hi_hz: float = F_HI_80_HZ,
+    f_lo_hz: float = _F_LO_HZ,
+    f_hi_hz: float = _F_HI_HZ,
     *,
     outside: str = "raise",
 ):
@@ -290,18 +300,16 @@ def band_weights(name: str, bands: ThirdOctaveBands, convention: str = "nominal"
         reproduces ISO 2631-1:1997 Tables 3 and 4 (3 significant figures) and is
         the convention of Sharma & Sharma's eqs. (17)-(18). ``"exact"``: |W| at the
         exact centres 10^(n/10), which reproduces ISO 8041-1:2017 Annex B
-        (4 significant figures). They differ by < 1 % in a_w for broadband
-        spectra and by up to about 2 % per band near 0.16 Hz and 12.5-16 Hz.
+        (4 significant figures). Per band they differ by up to 1.9 % near
+        0.125-0.16 Hz and by at most 1.1 % (at 80 Hz) within 0.5-80 Hz; in a_w
+        for broadband spectra by well under 1 %.
 
     Returns
     -------
     ndarray, shape (n_band,)
         Dimensionless W_i, for a_w = [Σ (W_i a_i)²]^½ (ISO 2631-1:1997, clause 6).
     """
-    if not isinstance(bands, ThirdOctaveBands):
-        raise ParameterError(
-            f"bands: expected a ThirdOctaveBands (see third_octave_bands), got {type(bands).__name__}"
-        )
+    _check_bands(bands)
     convention = check_choice(convention, "convention", ("nominal", "exact"))
     f = bands.nominal_hz if convention == "nominal" else bands.centre_hz
     return np.abs(weighting(name, f))

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import ParameterError, as_float_array, check_choice, check_positive
-from ._bands import ThirdOctaveBands
+from ._bands import ThirdOctaveBands, _check_bands
 
 __all__ = [
     "fdp_boundary",
@@ -181,10 +181,7 @@ def assess_exposure(
     boundary, and band values that follow the stated pattern under the reduced
     comfort boundaries add up, over 1-20 Hz, to at most about 0.96 m/s² < 1.24 m/s².
     """
-    if not isinstance(bands, ThirdOctaveBands):
-        raise ParameterError(
-            f"bands: expected a ThirdOctaveBands (see third_octave_bands), got {type(bands).__name__}"
-        )
+    _check_bands(bands)
     a = as_float_array(band_rms, "band_rms", "m/s²", ndim=1)
     if a.shape != bands.nominal_hz.shape:
         raise ParameterError(
@@ -192,7 +189,9 @@ def assess_exposure(
             f"got {a.shape}"
         )
     if np.any(a < 0):
-        raise ParameterError(f"band_rms: expected non-negative r.m.s. in m/s², got {a.min():g} m/s²")
+        raise ParameterError(
+            f"band_rms: expected non-negative r.m.s. in m/s², got {a.min():g} m/s²"
+        )
     axis = check_choice(axis, "axis", _AXES)
     boundary = check_choice(boundary, "boundary", _BOUNDARIES)
     times = tuple(_exposure(t) for t in exposures_h)
@@ -207,13 +206,15 @@ def assess_exposure(
     limit = np.stack([_BOUNDARIES[boundary](f, t, axis) for t in times])  # (n_exposure, n_band)
     ratio = a / limit
     outside = np.where(assessed, ratio > 1.0, False)
-    exceeding = tuple(f[row].copy() for row in outside)
+    exceeding = tuple(f[row] for row in outside)  # boolean indexing copies
+    for arr in (ratio, *exceeding):
+        arr.setflags(write=False)  # frozen result: arrays cannot be edited in place either
     inside = [t for t, row in zip(times, outside, strict=True) if not row.any()]
     return ExposureAssessment(
         axis=axis,
         boundary=boundary,
         exposures_h=times,
-        nominal_hz=f.copy(),
+        nominal_hz=f,  # already read-only in ThirdOctaveBands
         ratio=ratio,
         exceeding_hz=exceeding,
         longest_exposure_h=max(inside, default=0.0),

@@ -14,10 +14,10 @@ __all__ = ["sperling_wz", "sperling_label", "mean_comfort_nmv", "nmv_label"]
 _AXES = ("z", "y")
 # Lateral Sperling weighting is 1.25 × the vertical one (Sperling & Betzhold 1956).
 _LATERAL_GAIN = 1.25
-# Wz = b^0.3 with b the weighted PEAK amplitude in cm/s² (Sperling's sinusoid
-# formula 0.896·(b³/f·F(f))^(1/10) has B(f) folded in). For a random signal the
-# one-sided mean square ∫B²G df replaces b²/2, hence the factor 2; 1e4 turns
-# (m/s²)² into (cm/s²)². The "1/6.67" often printed is 0.15 rounded.
+# Sperling's sinusoid formula Wz = 0.896·(b³·F(f)/f)^(1/10), b the PEAK amplitude
+# in cm/s², is (B(f)·b)^0.3 once F(f)/f is folded into B(f). For a random signal
+# the one-sided mean square ∫B²G df stands for (B·b)²/2, hence the factor 2; 1e4
+# turns (m/s²)² into (cm/s²)². The "1/6.67" often printed is 0.15 rounded.
 _PEAK_SQ_PER_MS = 2.0
 _CM2_PER_M2 = 1.0e4
 _EXPONENT = 0.15
@@ -50,9 +50,9 @@ def _sperling_weighting(f: np.ndarray, axis: str) -> np.ndarray:
     (Some codes print 0.2777 for 0.277: < 0.3 % change in B near 2 Hz.)
     """
     f2 = f * f
-    b = 0.588 * np.sqrt(
-        (1.911 * f2 + (0.25 * f2) ** 2) / ((1 - 0.277 * f2) ** 2 + (1.563 * f - 0.0368 * f * f2) ** 2)
-    )
+    num = 1.911 * f2 + (0.25 * f2) ** 2
+    den = (1 - 0.277 * f2) ** 2 + (1.563 * f - 0.0368 * f * f2) ** 2
+    b = 0.588 * np.sqrt(num / den)
     return _LATERAL_GAIN * b if axis == "y" else b
 
 

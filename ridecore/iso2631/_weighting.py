@@ -58,7 +58,7 @@ _TABLE: dict[str, _Params] = {
     # EN 12299 prints K = 0.4 on a step normalised to 1 at low frequency; in the
     # ISO normalisation used here (step -> 1 at high frequency) that is
     # 0.4·(4/2.5)² = 1.024. Q1 = 1/√2 as in public EN 12299 implementations
-    # (some round it to 0.71: < 0.3 % difference, only in the band-limit skirts).
+    # (some round it to 0.71: at most +0.4 %, at the 0.4 and 100 Hz band limits).
     "Wb_en12299": _Params(0.4, 100.0, 16.0, 16.0, 0.63, 2.5, 0.80, 4.0, 0.80, 1.024),
 }
 
@@ -81,8 +81,9 @@ def weighting(name: str, f_hz) -> np.ndarray:
         (x/y, seat), ``"Wc"`` (x, seat-back), ``"We"`` (rotation), ``"Wf"``
         (motion sickness, 0.1-0.5 Hz), ``"Wj"`` (head, recumbent), ``"Wb"``
         (railway vertical; ISO 2631-4:2001 / ISO 8041-1:2017) and
-        ``"Wb_en12299"`` (the EN 12299:2009 railway Wb, which differs from the
-        ISO Wb by up to about 8 % at 4-16 Hz through its Q values).
+        ``"Wb_en12299"`` (the EN 12299:2009 railway Wb; its Q values make it
+        8 % lower than the ISO Wb near 4.3 Hz and 13 % higher near 17 Hz, the
+        latter being Q4 = 0.63 against 0.55 at the 16 Hz transition).
     f_hz : array_like, shape (...)
         Frequencies in Hz, any finite real values; H(-f) = conj(H(f)).
 

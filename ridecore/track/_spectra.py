@@ -192,7 +192,9 @@ class PaperPowerLaw(TrackSpectrum):
         "Sharma & Sharma, Ride analysis of track-vehicle-human body interaction "
         "subjected to random excitation, eq. 5 and Table 6 (TRC measurements, RDSO)"
     )
-    units: str = "C in mm^2/(cycle/m), n dimensionless, P(Omega_c) = C Omega_c^n, Omega_c in cycle/m"
+    units: str = (
+        "C in mm^2/(cycle/m), n dimensionless, P(Omega_c) = C Omega_c^n, Omega_c in cycle/m"
+    )
 
     def __post_init__(self):
         for ch in CHANNELS:
@@ -245,13 +247,33 @@ class PaperPowerLaw(TrackSpectrum):
         }
         return replace(self, **changes)
 
+    def crossover(self, direction: str) -> float:
+        """Ω_c* (cycle/m) where |cross| = auto: (C_a/|C_x|)^(1/(n_x − n_a)); nan if none.
+
+        For n_x < n_a the cross-PSD exceeds the auto-PSD (coherence > 1) below Ω_c*,
+        for n_x > n_a above it.
+        """
+        Ca, na = getattr(self, direction + "_C"), getattr(self, direction + "_n")
+        Cx, nx = abs(getattr(self, direction + "_cross_C")), getattr(self, direction + "_cross_n")
+        if Cx == 0.0 or nx == na:
+            return math.nan
+        with np.errstate(over="ignore"):
+            return float(np.exp(math.log(Ca / Cx) / (nx - na)))
+
     def describe(self, direction: str) -> str:
-        """One-line text "cross-PSD (C=…, n=…) vs auto-PSD (C=…, n=…)" for messages."""
+        """One-line text naming the (C, n) rows whose cross-PSD exceeds the auto-PSD."""
         a, c = direction, direction + "_cross"
+        Ca, na = getattr(self, a + "_C"), getattr(self, a + "_n")
+        Cx, nx = getattr(self, c + "_C"), getattr(self, c + "_n")
+        star = self.crossover(direction)
+        if not math.isfinite(star) or star > 1e3 or star < 1e-6:
+            where = "at all track wavelengths" if abs(Cx) > Ca else ""
+        else:
+            side = "below" if nx < na else "above"
+            where = f"{side} Omega = {star:.3g} cycle/m"
         return (
-            f"the cross-PSD (C={getattr(self, c + '_C'):g}, n={getattr(self, c + '_n'):g}) "
-            f"is larger than the auto-PSD (C={getattr(self, a + '_C'):g}, "
-            f"n={getattr(self, a + '_n'):g})"
+            f"the cross-PSD (C={Cx:g}, n={nx:g}) is larger than the auto-PSD "
+            f"(C={Ca:g}, n={na:g}) {where}".rstrip()
         )
 
 

@@ -1,0 +1,174 @@
+"""``ride psd FILE``: estimate and fit the track spectra of a TRC record.
+
+Reads a TRC table (paper Table 5 layout, :func:`ridecore.track.read_trc`),
+estimates the per-rail vertical/lateral auto and left/right cross PSDs by Welch's
+method (:func:`ridecore.track.fit_trc`), fits the paper's eq. 5, P = C·Ω_c^n
+(mm²/(cycle/m), Ω_c in cycle/m), prints the fits beside the paper's Table 6 and
+writes ``psd_fit.json``, ``psd_estimate.csv`` and ``psd_fit.png`` into a new
+folder ``<out>/psd-<file stem>-<YYYYmmdd-HHMMSS>[-k]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .._validation import ParameterError, check_choice, check_positive
+from ..track import CHANNELS, TRC_DX_M, WINDOWS, PaperPowerLaw, fit_trc, read_trc
+
+NAME = "psd"
+HELP = ("Estimate track PSDs of a TRC record (Welch), fit P = C*Omega^n (paper eq. 5) "
+        "and compare with the paper's Table 6.")
+
+_LABEL = {
+    "vertical": "vertical auto",
+    "vertical_cross": "vertical cross",
+    "lateral": "lateral auto",
+    "lateral_cross": "lateral cross",
+}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Register FILE, --window, --nperseg, --overlap, --band, --dx, --out, --json."""
+    parser.add_argument("file", metavar="FILE", help="TRC table (columns UNL UNR XL ALL ALR G ...)")
+    # window is checked in run() (not argparse choices) so that a bad name gives the
+    # project's one-line "expected ..., got ...; did you mean ...?" error
+    parser.add_argument("--window", default="hann", metavar="|".join(WINDOWS),
+                        help="Welch window: hann (default) or boxcar (the paper's "
+                             "flat-topped window; biased for steep spectra)")
+    parser.add_argument("--nperseg", type=int, default=512,
+                        help="samples per Welch segment (default 512, the paper's 206.8 m)")
+    parser.add_argument("--overlap", type=float, default=0.5,
+                        help="segment overlap fraction (default 0.5, the paper's)")
+    parser.add_argument("--band", type=float, nargs=2, metavar=("LO", "HI"), default=None,
+                        help="fit band in cycle/m (default 2/segment length to 0.8 x Nyquist)")
+    parser.add_argument("--dx", type=float, default=TRC_DX_M,
+                        help=f"sampling interval in m (default {TRC_DX_M}, the paper's TRC)")
+    parser.add_argument("--out", default="outputs",
+                        help="parent folder for the new result folder (default outputs/)")
+    parser.add_argument("--json", action="store_true", help="print the fit as JSON on stdout")
+
+
+def _new_folder(parent: Path, stem: str) -> Path:
+    """Create and return ``parent/psd-<stem>-<timestamp>[-k]``; never reuse a folder."""
+    parent.mkdir(parents=True, exist_ok=True)
+    base = f"psd-{stem}-{time.strftime('%Y%m%d-%H%M%S')}"
+    for k in range(1000):
+        path = parent / (base if k == 0 else f"{base}-{k}")
+        try:
+            path.mkdir()  # exist_ok=False: the atomic test that the folder is new
+            return path
+        except FileExistsError:
+            continue
+    raise ParameterError(f"--out: expected a free folder name {base}-k, got 1000 existing")
+
+
+def _result(args, profile, fit, paper: PaperPowerLaw) -> dict:
+    table = paper.table()
+    return {
+        "file": str(Path(args.file)),
+        "n_samples": profile.n_samples,
+        "dx_m": profile.dx_m,
+        "window": fit.window,
+        "nperseg": fit.nperseg,
+        "overlap": fit.overlap,
+        "n_segments": fit.n_segments,
+        "units": "C in mm^2/(cycle/m), n dimensionless, P(Omega_c) = C Omega_c^n, "
+                 "Omega_c and band in cycle/m",
+        "channels": {
+            ch: {
+                "C": fit.fits[ch].C,
+                "n": fit.fits[ch].n,
+                "band_cycles_per_m": list(fit.fits[ch].band),
+                "r2": fit.fits[ch].r2,
+                "n_points": fit.fits[ch].n_points,
+                "n_excluded": fit.fits[ch].n_excluded,
+                "paper_C": table[ch][0],
+                "paper_n": table[ch][1],
+            }
+            for ch in CHANNELS
+        },
+    }
+
+
+def _table(res: dict) -> str:
+    rows = [f"{'channel':<15}{'C fit':>10}{'n fit':>9}{'band (cycle/m)':>18}{'r2':>7}"
+            f"{'C paper':>10}{'n paper':>9}"]
+    for ch in CHANNELS:
+        c = res["channels"][ch]
+        lo, hi = c["band_cycles_per_m"]
+        rows.append(f"{_LABEL[ch]:<15}{c['C']:>10.4g}{c['n']:>9.4f}{f'{lo:.3g}-{hi:.3g}':>18}"
+                    f"{c['r2']:>7.3f}{c['paper_C']:>10.4g}{c['paper_n']:>9.4f}")
+    head = (f"{res['file']}: {res['n_samples']} samples x {res['dx_m']:g} m, Welch "
+            f"{res['window']} {res['nperseg']} points, overlap {res['overlap']:g}, "
+            f"{res['n_segments']} segments; P = C*Omega^n in mm^2/(cycle/m), paper Table 6")
+    return "\n".join([head, *rows])
+
+
+def _write_csv(path: Path, fit) -> None:
+    fc = fit.Omega / (2.0 * np.pi)
+    cols = [fit.Omega, fc] + [fit.estimates[ch] for ch in CHANNELS]
+    header = ("Omega_rad_per_m,Omega_cycles_per_m,"
+              + ",".join(f"S_{ch}_m2_per_rad_per_m" for ch in CHANNELS))
+    np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="",
+               fmt="%.8e")
+
+
+def _plot(path: Path, fit, paper: PaperPowerLaw, title: str) -> None:
+    # Figure + FigureCanvasAgg: the Agg backend without touching pyplot's global state
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(10, 7.5))
+    # fixed margins: constrained layout would triple the drawing time on a slow machine
+    fig.subplots_adjust(left=0.08, right=0.98, bottom=0.07, top=0.9, wspace=0.25, hspace=0.35)
+    FigureCanvasAgg(fig)
+    fc = fit.Omega[1:] / (2.0 * np.pi)
+    table = paper.table()
+    for ax, ch in zip(fig.subplots(2, 2).ravel(), CHANNELS, strict=True):
+        P = fit.estimates[ch][1:] * 2.0 * np.pi * 1e6  # m²/(rad/m) -> mm²/(cycle/m)
+        f = fit.fits[ch]
+        ax.loglog(fc, np.abs(P), lw=0.8, color="0.5", label="|estimate|")
+        lo, hi = f.band
+        band = (fc >= lo) & (fc <= hi)
+        ax.loglog(fc[band], np.abs(f.C) * fc[band] ** f.n, color="C0",
+                  label=f"fit C={f.C:.4g}, n={f.n:.3f}, r²={f.r2:.2f}")
+        C0, n0 = table[ch]
+        ax.loglog(fc, C0 * fc**n0, "--", color="C3", label=f"paper C={C0:g}, n={n0:g}")
+        ax.set_title(_LABEL[ch])
+        ax.set_xlabel("spatial frequency Ω (cycle/m)")
+        ax.set_ylabel("PSD (mm²/(cycle/m))")
+        ax.legend(fontsize=8)
+        ax.grid(True, which="major", lw=0.4)
+        ax.minorticks_off()  # log minor ticks are most of the drawing time
+    fig.suptitle(title, fontsize=9)
+    fig.savefig(path, dpi=100)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``ride psd``; return 0. Bad input raises ridecore._validation errors."""
+    check_choice(args.window, "--window", WINDOWS)
+    check_positive(args.dx, "--dx", "m")
+    profile = read_trc(args.file, dx_m=args.dx)
+    fit = fit_trc(profile, nperseg=args.nperseg, window=args.window, overlap=args.overlap,
+                  band=args.band)
+    paper = PaperPowerLaw()
+    res = _result(args, profile, fit, paper)
+    folder = _new_folder(Path(args.out), Path(args.file).stem)
+    res["output_dir"] = str(folder)
+    (folder / "psd_fit.json").write_text(json.dumps(res, indent=2) + "\n", encoding="utf-8")
+    _write_csv(folder / "psd_estimate.csv", fit)
+    title = (f"{Path(args.file).name}: {profile.n_samples} samples x {profile.dx_m:g} m\n"
+             f"Welch {fit.window}, {fit.nperseg} points, overlap {fit.overlap:g}, "
+             f"{fit.n_segments} segments; fit P = C·Ω^n over the band; paper Table 6 dashed")
+    _plot(folder / "psd_fit.png", fit, paper, title)
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(_table(res))
+        print(f"wrote {folder}/psd_fit.json, psd_estimate.csv, psd_fit.png")
+    return 0

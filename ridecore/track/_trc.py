@@ -1,0 +1,470 @@
+"""Track Recording Car (TRC) profiles: reading, Welch PSD estimation, power-law fits.
+
+The paper (Sharma & Sharma, Table 5 and the PSD-estimation text before eq. 5)
+describes RDSO TRC output sampled every 0.404 m, with the columns UNL, UNR
+(unevenness left/right), XL (cross-level), ALL, ALR (alignment left/right), G
+(gauge), CAV, CAL (coach accelerations), TW (twist), V (speed) and GF (ground
+feature); the geometry columns are stored ×4. PSDs were estimated by FFT over
+512-point segments (206.8 m) with a rectangular ("flat-topped") window and
+segments overlapped by one half, then fitted by eq. 5, P(Ω_c) = C·Ω_c^n
+(mm²/(cycle/m), Ω_c in cycle/m). This module keeps 512 points and 50 % overlap
+but defaults to a Hann window: with the rectangular window the leakage of waves
+longer than a segment dominates spectra as steep as Ω^−2 (see :func:`welch_psd`).
+
+Units: everything returned is SI — profiles in m, Ω in rad/m, PSDs one-sided in
+m²/(rad/m) — except :class:`PowerLawFit`, which is in the paper's units.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+from scipy import signal
+
+from .._validation import (
+    ParameterError,
+    SpectrumError,
+    as_float_array,
+    check_bounds,
+    check_choice,
+    check_finite,
+    check_positive,
+)
+from ._spectra import CHANNELS, MM2_TO_M2, TWO_PI, PaperPowerLaw
+
+__all__ = [
+    "TRC_DX_M",
+    "TRC_REQUIRED_COLUMNS",
+    "TRC_OPTIONAL_COLUMNS",
+    "WINDOWS",
+    "TrcProfile",
+    "read_trc",
+    "welch_psd",
+    "welch_csd",
+    "default_band",
+    "PowerLawFit",
+    "fit_power_law",
+    "TrcFit",
+    "fit_trc",
+    "spectrum_from_trc",
+    "trc_sample_path",
+]
+
+#: TRC sampling interval, m (the paper: "sampled at a distance of 0.404 m")
+TRC_DX_M = 0.404
+TRC_REQUIRED_COLUMNS = ("UNL", "UNR", "XL", "ALL", "ALR", "G")
+TRC_OPTIONAL_COLUMNS = ("CAV", "CAL", "TW", "V", "GF")
+#: columns stored ×4 in Table 5 of the paper
+_SCALED = frozenset({"UNL", "UNR", "XL", "ALL", "ALR", "G", "TW"})
+#: window names accepted by :func:`welch_psd` ("boxcar" is the paper's flat-topped window)
+WINDOWS = ("boxcar", "hann")
+
+
+@dataclass(frozen=True, eq=False)
+class TrcProfile:
+    """One TRC record: geometry channels in m on a uniform grid of step ``dx_m``.
+
+    All geometry arrays have shape (n,), sample k at x = k·dx_m (m). Attributes:
+    ``unl_m``, ``unr_m`` vertical unevenness left/right; ``xl_m`` cross-level;
+    ``all_m``, ``alr_m`` alignment left/right; ``g_m`` gauge deviation; ``tw_m``
+    twist or None — each as stored (÷ scale, mm → m), signs as recorded.
+    ``extra`` maps the optional non-geometry columns (CAV, CAL, V, GF) to their raw
+    (n,) values, units unknown (the paper does not give them). ``columns`` is the
+    header order, ``preamble`` the title/comment lines before the data.
+    """
+
+    dx_m: float
+    unl_m: np.ndarray
+    unr_m: np.ndarray
+    xl_m: np.ndarray
+    all_m: np.ndarray
+    alr_m: np.ndarray
+    g_m: np.ndarray
+    tw_m: np.ndarray | None = None
+    extra: Mapping[str, np.ndarray] = field(default_factory=dict)
+    columns: tuple[str, ...] = TRC_REQUIRED_COLUMNS
+    preamble: tuple[str, ...] = ()
+    path: str | None = None
+
+    def __post_init__(self):
+        check_positive(self.dx_m, "dx_m", "m")
+        n = self.unl_m.shape
+        for name in ("unr_m", "xl_m", "all_m", "alr_m", "g_m"):
+            if getattr(self, name).shape != n:
+                raise ParameterError(
+                    f"{name}: expected shape {n} like unl_m, got {getattr(self, name).shape}"
+                )
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples n."""
+        return int(self.unl_m.size)
+
+    @property
+    def x_m(self) -> np.ndarray:
+        """Distance along the track of each sample, (n,) m."""
+        return np.arange(self.n_samples) * self.dx_m
+
+    @property
+    def length_m(self) -> float:
+        """Record length n·dx_m, m."""
+        return self.n_samples * self.dx_m
+
+
+# "UNL×4", "UNL x 4", "UNLx4", "UNL*4" -> "UNL"; "\ufffd" is a × decoded from a non-UTF-8 file
+_SCALE_MARK = re.compile(r"(?<=[A-Za-z])\s*[xX×*\ufffd]\s*4\b")
+_NUMERIC = re.compile(r"^[\s,;]*[-+.\d]")
+
+
+def _header_tokens(line: str) -> list[str] | None:
+    """Column names of a header line, or None if ``line`` is not the header."""
+    cleaned = _SCALE_MARK.sub("", line).replace("$", " ").replace("\\times", " ")
+    tokens = [t.upper() for t in re.split(r"[\s,;]+", cleaned.strip()) if t]
+    tokens = [t for t in tokens if t not in ("X", "×", "4", "TIMES")]
+    return tokens if "UNL" in tokens else None
+
+
+def read_trc(path, *, dx_m: float = TRC_DX_M, scale: float = 4.0, unit_m: float = 1e-3,
+             alr_outward: bool = False) -> TrcProfile:
+    """Read a TRC table like the paper's Table 5 into a :class:`TrcProfile` (SI).
+
+    File format: whitespace-, comma- or semicolon-separated text; lines starting
+    with ``#`` are comments; free title lines (e.g. "TGMS-10 VERSION 1 40 RAW DATA
+    PROFILES") may precede the header; the header names the columns UNL UNR XL ALL
+    ALR G (required) and optionally CAV CAL TW V GF, in any order, with or without
+    the "×4" marks; every following non-comment line holds one number per column.
+
+    Conversion: geometry value [m] = stored / ``scale`` × ``unit_m``. ``scale`` = 4
+    is Table 5's "×4"; ``unit_m`` = 1e-3 assumes the TRC records mm — an ASSUMPTION,
+    the paper does not state the unit. ``dx_m`` = 0.404 m is the paper's sampling
+    interval. ``alr_outward=True`` negates ALR so that it shares the lateral axis of
+    ALL: the five rows of Table 5 satisfy G ≈ ALL + ALR, which suggests each
+    alignment is recorded positive outward, but the paper does not say (default:
+    ALR as stored).
+
+    Raises ParameterError for a missing file, a missing header or column, or a row
+    with the wrong number of fields (naming the line).
+    """
+    dx = check_positive(dx_m, "dx_m", "m")
+    sc = check_positive(scale, "scale", "1")
+    um = check_positive(unit_m, "unit_m", "m per stored unit")
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterError(f"TRC file: expected an existing file, got {str(p)!r} (not found)")
+    # errors="replace": a "×" written in Latin-1 must not stop the reader
+    text = p.read_text(encoding="utf-8", errors="replace")
+    lines = text.splitlines()
+    header, start, preamble = None, None, []
+    for lineno, line in enumerate(lines):
+        s = line.strip()
+        if not s:
+            continue
+        if s.startswith("#"):
+            preamble.append(s)
+            continue
+        tokens = _header_tokens(s)
+        if tokens is not None:
+            header, start = tokens, lineno + 1
+            break
+        if _NUMERIC.match(s):
+            break
+        preamble.append(s)
+    if header is None:
+        raise ParameterError(
+            f"TRC file {str(p)!r}: expected a header line naming the columns "
+            f"{' '.join(TRC_REQUIRED_COLUMNS)}, got none before the data"
+        )
+    known = TRC_REQUIRED_COLUMNS + TRC_OPTIONAL_COLUMNS
+    for t in header:
+        if t not in known:
+            raise ParameterError(
+                f"TRC file {str(p)!r}: expected column names among {' '.join(known)}, got {t!r}"
+            )
+    missing = [c for c in TRC_REQUIRED_COLUMNS if c not in header]
+    if missing:
+        raise ParameterError(
+            f"TRC file {str(p)!r}: expected columns {' '.join(TRC_REQUIRED_COLUMNS)}, "
+            f"got no {' '.join(missing)}"
+        )
+    body, linenos = [], []
+    for k, line in enumerate(lines[start:], start=start + 1):
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        fields = re.split(r"[\s,;]+", s)
+        if len(fields) != len(header):
+            raise ParameterError(
+                f"TRC file {str(p)!r} line {k}: expected {len(header)} fields "
+                f"({' '.join(header)}), got {len(fields)}"
+            )
+        body.append(" ".join(fields))
+        linenos.append(k)
+    if not body:
+        raise ParameterError(f"TRC file {str(p)!r}: expected data rows, got none")
+    try:
+        data = np.loadtxt(io.StringIO("\n".join(body)), ndmin=2)
+    except ValueError as err:
+        raise ParameterError(f"TRC file {str(p)!r}: expected numbers, got {err}") from None
+    if not np.all(np.isfinite(data)):
+        row = int(np.argmax(~np.all(np.isfinite(data), axis=1)))
+        raise ParameterError(
+            f"TRC file {str(p)!r} line {linenos[row]}: expected finite numbers, got nan/inf"
+        )
+    col = {name: data[:, i] for i, name in enumerate(header)}
+
+    def geo(name):
+        return col[name] / sc * um
+
+    alr = geo("ALR")
+    return TrcProfile(
+        dx_m=dx,
+        unl_m=geo("UNL"),
+        unr_m=geo("UNR"),
+        xl_m=geo("XL"),
+        all_m=geo("ALL"),
+        alr_m=-alr if alr_outward else alr,
+        g_m=geo("G"),
+        tw_m=geo("TW") if "TW" in col else None,
+        extra=MappingProxyType({c: col[c] for c in ("CAV", "CAL", "V", "GF") if c in col}),
+        columns=tuple(header),
+        preamble=tuple(preamble),
+        path=str(p),
+    )
+
+
+def _welch_args(n: int, dx_m, nperseg, window, overlap):
+    dx = check_positive(dx_m, "dx_m", "m")
+    check_choice(window, "window", WINDOWS)
+    if not isinstance(nperseg, (int, np.integer)) or isinstance(nperseg, bool) or nperseg < 8:
+        raise ParameterError(f"nperseg: expected an integer >= 8 samples, got {nperseg!r}")
+    nperseg = int(nperseg)
+    if nperseg > n:
+        raise ParameterError(
+            f"nperseg: expected at most the record length ({n} samples), got {nperseg} samples"
+        )
+    ov = check_finite(overlap, "overlap", "fraction of a segment")
+    if not 0.0 <= ov < 1.0:
+        raise ParameterError(f"overlap: expected a fraction of a segment in [0, 1), got {ov:g}")
+    return dict(fs=1.0 / dx, window=window, nperseg=nperseg,
+                noverlap=int(round(ov * nperseg)), detrend="constant", scaling="density")
+
+
+def welch_psd(x, dx_m: float = TRC_DX_M, nperseg: int = 512, window: str = "hann",
+              overlap: float = 0.5):
+    """One-sided Welch PSD of a profile, m²/(rad/m) versus Ω in rad/m.
+
+    ``x`` (n,) profile in m, sampled every ``dx_m`` m; ``nperseg`` samples per
+    segment (the paper: 512, i.e. 206.8 m); ``window`` "hann" (default) or
+    "boxcar" (the paper's flat-topped window); ``overlap`` fraction of a segment
+    (the paper: one half). Each segment's mean is removed (constant detrend).
+
+    Why Hann by default: a rectangular window's spectral sidelobes fall only as
+    1/k², so the power of waves longer than a segment (a trend inside each segment)
+    leaks into every bin with a slope Ω^−2; for track spectra ~Ω^−2.1 … Ω^−2.3 that
+    leakage dominates. On synthetic Ω_c^−2.13 records of 4000 samples the boxcar
+    estimate + fit gives C ≈ 4× too large and n ≈ −1.95 (Hann: C within ~5 %,
+    n within ~0.03). Use "boxcar" only to reproduce the paper's procedure.
+
+    scipy.signal.welch with fs = 1/dx_m samples per metre returns P(Ω_c) in
+    m²/(cycle/m) at Ω_c = k/(nperseg·dx_m) cycle/m; with Ω = 2πΩ_c the variance per
+    band is kept by S(Ω) = P(Ω_c)/(2π) (Welch 1967; Bendat & Piersol). Returns
+    (Omega (m,), S (m,)) with m = nperseg//2 + 1, Omega[0] = 0.
+    """
+    a = as_float_array(x, "x", "m", ndim=1)
+    kw = _welch_args(a.size, dx_m, nperseg, window, overlap)
+    fc, P = signal.welch(a, **kw)
+    return TWO_PI * fc, P / TWO_PI
+
+
+def welch_csd(x, y, dx_m: float = TRC_DX_M, nperseg: int = 512, window: str = "hann",
+              overlap: float = 0.5):
+    """One-sided Welch cross-PSD S_xy(Ω) = E[X Y*], complex m²/(rad/m), Ω in rad/m.
+
+    Same parameters and unit conversion as :func:`welch_psd`; ``x``, ``y`` (n,) in m.
+    The convention E[X Y*] is the one of :func:`input_spectral_matrix`; it is the
+    complex conjugate of scipy.signal.csd(x, y), which estimates E[X* Y]. The real
+    part (co-spectrum) is the L/R cross-PSD of :class:`TrackSpectrum`.
+    """
+    a = as_float_array(x, "x", "m", ndim=1)
+    b = as_float_array(y, "y", "m", ndim=1)
+    if a.shape != b.shape:
+        raise ParameterError(f"y: expected shape {a.shape} like x, got {b.shape}")
+    kw = _welch_args(a.size, dx_m, nperseg, window, overlap)
+    fc, P = signal.csd(a, b, **kw)
+    return TWO_PI * fc, np.conj(P) / TWO_PI
+
+
+def default_band(Omega) -> tuple[float, float]:
+    """Default fit band (cycle/m) of a Welch estimate on the grid ``Omega`` (rad/m).
+
+    From 2/L to 0.8·Nyquist, L = segment length = 2π/ΔΩ:
+
+    * below 2/L: bin 0 is removed by the detrend and bin 1 (one cycle per segment)
+      is biased low by the per-segment mean removal and by leakage of the
+      longer-than-segment waves; 2/L = 0.0097 cycle/m for 512 × 0.404 m, which is the
+      paper's lower limit of interest, 0.01 cycle/m;
+    * above 0.8·Nyquist: aliasing of wavelengths shorter than 2·dx folds power back
+      near Nyquist, and the TRC's anti-alias/chord filters and the ×4 integer
+      quantisation (white, ~(0.25 mm)²/12 per sample) weigh most there.
+    """
+    W = np.asarray(Omega, dtype=float)
+    dfc = (W[1] - W[0]) / TWO_PI
+    return 2.0 * dfc, 0.8 * W[-1] / TWO_PI
+
+
+@dataclass(frozen=True)
+class PowerLawFit:
+    """Least-squares fit of the paper's eq. 5, P(Ω_c) = C·Ω_c^n, in log-log.
+
+    ``C`` in mm²/(cycle/m) (negative for an anti-correlated cross-PSD), ``n``
+    dimensionless, Ω_c in cycle/m; ``band`` (lo, hi) cycle/m actually used;
+    ``r2`` coefficient of determination of log10 P on log10 Ω_c; ``n_points`` bins
+    fitted; ``n_excluded`` bins in band left out because their sign differs from the
+    majority (noise in a cross-PSD).
+    """
+
+    C: float
+    n: float
+    band: tuple[float, float]
+    r2: float
+    n_points: int
+    n_excluded: int = 0
+
+    def psd(self, Omega) -> np.ndarray:
+        """The fitted law in SI: S(Ω) = C·(Ω/2π)^n·1e-6/(2π) m²/(rad/m), Ω in rad/m."""
+        W = np.asarray(Omega, dtype=float)
+        return self.C * (W / TWO_PI) ** self.n * (MM2_TO_M2 / TWO_PI)
+
+
+def fit_power_law(Omega, S, band=None) -> PowerLawFit:
+    """Fit P(Ω_c) = C·Ω_c^n (paper eq. 5) to a one-sided spatial PSD estimate.
+
+    ``Omega`` (m,) rad/m and ``S`` (m,) m²/(rad/m) (complex: its real part is used)
+    from :func:`welch_psd`/:func:`welch_csd`; ``band`` (lo, hi) in cycle/m, default
+    :func:`default_band`. The estimate is converted to the paper's units,
+    P = S·2π·1e6 mm²/(cycle/m) at Ω_c = Ω/2π, and log10|P| = log10|C| + n·log10 Ω_c
+    is solved by least squares over the bins inside the band whose sign is the
+    majority sign (C takes that sign). Log-log least squares weighs every bin
+    equally in relative error, which suits a χ²-distributed Welch estimate; it is
+    biased low by ~1/ν in ln C for ν degrees of freedom per bin (a few % for the
+    paper's record lengths), not corrected here.
+    """
+    W = as_float_array(Omega, "Omega", "rad/m", ndim=1)
+    Sr = np.real(np.asarray(S))
+    if Sr.shape != W.shape:
+        raise ParameterError(f"S: expected shape {W.shape} like Omega, got {Sr.shape}")
+    if W.size < 4:
+        raise ParameterError(f"Omega: expected at least 4 frequencies, got {W.size}")
+    if band is None:
+        lo, hi = default_band(W)
+    else:
+        if len(band) != 2:
+            raise ParameterError(f"band: expected (lo, hi) in cycle/m, got {band!r}")
+        lo, hi = check_bounds(band[0], band[1], "band", "cycle/m")
+        check_positive(lo, "band lower bound", "cycle/m")
+    fc = W / TWO_PI
+    P = Sr * TWO_PI / MM2_TO_M2
+    inband = (fc >= lo) & (fc <= hi) & (fc > 0.0)
+    sign = 1.0 if np.count_nonzero(P[inband] > 0) >= np.count_nonzero(P[inband] < 0) else -1.0
+    use = inband & (sign * P > 0.0)
+    npts = int(np.count_nonzero(use))
+    if npts < 3:
+        raise SpectrumError(
+            f"power-law fit: expected at least 3 PSD bins of one sign in the band "
+            f"{lo:.3g}-{hi:.3g} cycle/m, got {npts}"
+        )
+    lx, ly = np.log10(fc[use]), np.log10(sign * P[use])
+    n, logC = np.polyfit(lx, ly, 1)
+    resid = ly - (logC + n * lx)
+    sst = float(np.sum((ly - ly.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(resid**2)) / sst if sst > 0 else math.nan
+    return PowerLawFit(C=float(sign * 10.0**logC), n=float(n), band=(float(lo), float(hi)),
+                       r2=r2, n_points=npts, n_excluded=int(np.count_nonzero(inband)) - npts)
+
+
+@dataclass(frozen=True, eq=False)
+class TrcFit:
+    """Welch estimates and eq.-5 fits of the four per-rail track spectra of a record.
+
+    ``Omega`` (m,) rad/m; ``estimates[ch]`` (m,) real one-sided m²/(rad/m) for ch in
+    :data:`CHANNELS` ("vertical", "vertical_cross", "lateral", "lateral_cross");
+    ``fits[ch]`` :class:`PowerLawFit` in the paper's units; estimator settings
+    ``dx_m`` (m), ``nperseg``, ``window``, ``overlap``, ``n_segments``.
+    """
+
+    Omega: np.ndarray
+    estimates: Mapping[str, np.ndarray]
+    fits: Mapping[str, PowerLawFit]
+    dx_m: float
+    nperseg: int
+    window: str
+    overlap: float
+    n_segments: int
+    n_samples: int
+
+    def spectrum(self, name: str = "trc-fit", source: str = "power-law fit to a TRC record"
+                 ) -> PaperPowerLaw:
+        """The fit as a :class:`PaperPowerLaw`, usable as a design's track input."""
+        kw = {}
+        for ch in CHANNELS:
+            kw[ch + "_C"] = self.fits[ch].C
+            kw[ch + "_n"] = self.fits[ch].n
+        return PaperPowerLaw(**kw, name=name, source=source)
+
+
+def fit_trc(profile: TrcProfile, *, nperseg: int = 512, window: str = "hann",
+            overlap: float = 0.5, band=None) -> TrcFit:
+    """Estimate and fit the four per-rail spectra of a TRC record (paper eq. 5, Table 6).
+
+    * vertical: (S_UNL,UNL + S_UNR,UNR)/2, the per-rail auto-PSD averaged over both
+      rails (the quantity the input matrix uses for S_zLzL = S_zRzR). It is not the
+      PSD of (UNL + UNR)/2, which is the mean-profile spectrum (S_LL + S_RR + 2S_LR)/4;
+    * vertical_cross: Re S_UNL,UNR (co-spectrum);
+    * lateral, lateral_cross: the same for ALL, ALR.
+
+    Estimator: :func:`welch_psd`/:func:`welch_csd` with ``nperseg``, ``window``,
+    ``overlap``; fit: :func:`fit_power_law` over ``band`` (cycle/m; default
+    :func:`default_band`). Shapes and units: see :class:`TrcFit`.
+    """
+    kw = dict(dx_m=profile.dx_m, nperseg=nperseg, window=window, overlap=overlap)
+    Omega, s_ll = welch_psd(profile.unl_m, **kw)
+    _, s_rr = welch_psd(profile.unr_m, **kw)
+    _, s_lr = welch_csd(profile.unl_m, profile.unr_m, **kw)
+    _, a_ll = welch_psd(profile.all_m, **kw)
+    _, a_rr = welch_psd(profile.alr_m, **kw)
+    _, a_lr = welch_csd(profile.all_m, profile.alr_m, **kw)
+    est = {
+        "vertical": 0.5 * (s_ll + s_rr),
+        "vertical_cross": np.real(s_lr),
+        "lateral": 0.5 * (a_ll + a_rr),
+        "lateral_cross": np.real(a_lr),
+    }
+    fits = {ch: fit_power_law(Omega, est[ch], band) for ch in CHANNELS}
+    nov = int(round(overlap * nperseg))
+    nseg = 1 + (profile.n_samples - int(nperseg)) // (int(nperseg) - nov)
+    return TrcFit(Omega=Omega, estimates=MappingProxyType(est), fits=MappingProxyType(fits),
+                  dx_m=profile.dx_m, nperseg=int(nperseg), window=window,
+                  overlap=float(overlap), n_segments=nseg, n_samples=profile.n_samples)
+
+
+def spectrum_from_trc(profile: TrcProfile, *, nperseg: int = 512, window: str = "hann",
+                      overlap: float = 0.5, band=None, name: str = "trc-fit") -> PaperPowerLaw:
+    """A :class:`PaperPowerLaw` (eq. 5, one (C, n) per channel) fitted to a TRC record.
+
+    Shortcut for ``fit_trc(profile, ...).spectrum(name)``; see :func:`fit_trc`.
+    """
+    src = f"power-law fit (paper eq. 5) to TRC record {profile.path or '<memory>'}"
+    return fit_trc(profile, nperseg=nperseg, window=window, overlap=overlap,
+                   band=band).spectrum(name=name, source=src)
+
+
+def trc_sample_path() -> Path:
+    """Path of the shipped synthetic sample ``ridecore/track/data/trc_sample.txt``."""
+    return Path(__file__).with_name("data") / "trc_sample.txt"

@@ -1,0 +1,114 @@
+"""Modes of the paper model and the linear hunting critical speed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ridecore._frf import check_stability, frf, state_matrix
+from ridecore._model import build_model
+from ridecore._modes import hunting_speed, modes
+from ridecore._validation import UnstableSystemError
+
+# Rigid carbody modes of a passenger coach on its secondary suspension lie at
+# about 0.5-2 Hz (Garg & Dukkipati, Dynamics of Railway Vehicle Systems (1984),
+# ch. 7; Wickens 2003, ch. 6: bounce/pitch ~1-1.5 Hz, sway/yaw/lower roll ~0.5-1 Hz).
+BODY_BAND_HZ = (0.4, 2.5)
+
+
+@pytest.fixture(scope="module")
+def paper_modes(paper_model):
+    return modes(paper_model)
+
+
+@pytest.fixture(scope="module")
+def v_crit(paper):
+    return hunting_speed(paper)
+
+
+@pytest.mark.parametrize("dof", ["carbody.z", "carbody.pitch", "carbody.roll", "carbody.y",
+                                 "carbody.yaw"])
+def test_carbody_rigid_modes_in_body_band(paper_modes, dof):
+    hits = [m for m in paper_modes if m.dof == dof and BODY_BAND_HZ[0] <= m.f_hz <= BODY_BAND_HZ[1]]
+    assert hits, [(m.dof, round(m.f_hz, 3)) for m in paper_modes if m.f_hz < 3]
+    # a body mode is a real resonance: under-damped, energy mostly in the carbody DoF
+    best = max(hits, key=lambda m: m.share)
+    assert 0 < best.zeta < 1
+    assert best.share > 0.5
+
+
+def test_modes_are_sorted_and_skip_the_free_head_x(paper_model, paper_modes):
+    f = [m.f_hz for m in paper_modes]
+    assert f == sorted(f)
+    lam = np.linalg.eigvals(state_matrix(paper_model.M, paper_model.C, paper_model.K))
+    # head.x has no spring: a double zero eigenvalue (|lam| ~ round-off), skipped
+    assert np.sum(np.abs(lam) < 2 * np.pi * 1e-6) == 2
+    # complex pairs listed once, each real (over-damped) eigenvalue listed on its own;
+    # 1e-9 |lam| separates real eigenvalues from complex ones (round-off ~1e-13)
+    kept = lam[np.abs(lam) >= 2 * np.pi * 1e-6]
+    real = np.abs(kept.imag) <= 1e-9 * np.abs(kept)
+    assert len(paper_modes) == real.sum() + (~real).sum() // 2
+    assert all(m.dof != "head.x" for m in paper_modes)
+    assert all(m.f_hz > 0 and m.zeta > 0 for m in paper_modes)  # stable at 100 km/h
+    over = [m for m in paper_modes if m.zeta >= 1]
+    assert len(over) == real.sum()  # real eigenvalues are exactly the over-damped ones
+
+
+def test_modes_eigenvalues_match_state_matrix(paper_model, paper_modes):
+    lam = np.linalg.eigvals(state_matrix(paper_model.M, paper_model.C, paper_model.K))
+    big = lam[np.abs(lam) > 2 * np.pi * 1e-6]
+    # each reported (f, zeta) reproduces an eigenvalue: |lam| = 2 pi f, Re = -zeta |lam|
+    for m in paper_modes[:10]:
+        w = 2 * np.pi * m.f_hz
+        rebuilt = -m.zeta * w + 1j * w * np.sqrt(max(1 - m.zeta**2, 0.0))
+        # eig round-off ~1e-13 |lam|; 1e-9 relative is far above it
+        assert np.min(np.abs(big - rebuilt)) <= 1e-9 * w
+
+
+def test_hunting_speed_is_finite_and_above_service_speed(v_crit):
+    assert v_crit.speed_kmh is not None and np.isfinite(v_crit.speed_kmh)
+    assert v_crit.speed_kmh > 100.0  # the paper runs the coach stably at 100 km/h
+    assert v_crit.speed_kmh < v_crit.v_max_kmh
+    # linear hunting is a bogie/wheelset lateral-yaw oscillation of a few Hz
+    assert v_crit.mode.startswith(("wheelset_", "bogie_"))
+    assert 1.0 < v_crit.f_hz < 15.0
+
+
+def _max_real_part(design, speed_kmh):
+    m = build_model(design, speed_kmh)
+    return np.linalg.eigvals(state_matrix(m.M, m.C, m.K)), m
+
+
+def test_stable_just_below_and_unstable_just_above(paper, v_crit):
+    # the bisection brackets the crossing to tol_kmh = 0.5 km/h: 1 km/h below the
+    # returned (unstable) end is stable, the returned end itself is unstable
+    v = v_crit.speed_kmh
+    lam, m = _max_real_part(paper, v - 1.0)
+    check_stability(lam, m.speed_m_s)  # no raise
+    frf(m, [1.0, 5.0], outputs=["seat_y"])  # no raise
+    lam, m = _max_real_part(paper, v + 1.0)
+    with pytest.raises(UnstableSystemError, match="hunting"):
+        check_stability(lam, m.speed_m_s)
+    with pytest.raises(UnstableSystemError, match="hunting"):
+        frf(m, [1.0, 5.0], outputs=["seat_y"])
+    # the unstable eigenvalue oscillates at the reported hunting frequency
+    k = np.argmax(lam.real)
+    assert abs(lam[k].imag) / (2 * np.pi) == pytest.approx(v_crit.f_hz, rel=0.05)
+
+
+@pytest.mark.parametrize(
+    ("param", "low", "high"),
+    [
+        # stiffer longitudinal axle guidance = stiffer yaw restraint of the wheelsets:
+        # raises the critical speed (Wickens 2003, ch. 5)
+        ("k_56_x", 5.0e6, 20.0e6),
+        # smaller conicity = weaker kinematic (Klingel) coupling: raises it
+        ("lambda_e", 0.25, 0.10),
+    ],
+)
+def test_hunting_speed_trends(paper, v_crit, param, low, high):
+    # sweep from 100 km/h: every variant runs stably there, and it halves the sweep
+    v_low = hunting_speed(paper.with_overrides({param: low}), v_min_kmh=100.0).speed_kmh
+    v_high = hunting_speed(paper.with_overrides({param: high}), v_min_kmh=100.0).speed_kmh
+    tol = 2 * 0.5  # two bisection tolerances (tol_kmh = 0.5): differences beyond are real
+    assert v_low + tol < v_crit.speed_kmh < v_high - tol
