@@ -71,9 +71,14 @@ def control_fr(model, f, S, cols):
 
 
 def rel_err(H, ref):
-    scale = np.abs(ref).max(axis=0, keepdims=True)
-    scale = np.where(scale > 0, scale, 1.0)
-    return float((np.abs(H - ref) / scale).max())
+    """Max over (output, input) pairs of max_f |H - ref| / max_f |ref|.  Pairs whose
+    reference stays below 1e-9 of that input's largest response are zero by symmetry
+    or unreachable (head.x) and hold only direct-solve round-off: they are skipped
+    (tests/test_frf.py checks them separately)."""
+    scale = np.abs(ref).max(axis=0)
+    live = scale > 1e-9 * scale.max(axis=0, keepdims=True)
+    err = np.abs(H - ref).max(axis=0) / np.where(live, scale, 1.0)
+    return float(err[live].max())
 
 
 def main(argv=None):

@@ -9,6 +9,7 @@ Public API (shapes and units in each docstring):
 - track inputs: the :mod:`ridecore.track` subpackage; ISO 2631: :mod:`ridecore.iso2631`
 """
 
+from ._compare import CompareRow, CompareTable, compare_designs
 from ._design import Design, EvaluationSettings, Parameter, design_names, load_design
 from ._evaluate import RideAnalysis, RideMetrics, RideSpectra, analyse, evaluate, ride_spectra
 from ._frf import FrfResult, frf
@@ -44,6 +45,9 @@ __all__ = [
     "analyse",
     "ride_spectra",
     "weighting",
+    "CompareRow",
+    "CompareTable",
+    "compare_designs",
     "RideCoreError",
     "ParameterError",
     "UnstableSystemError",

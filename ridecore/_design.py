@@ -108,6 +108,12 @@ class EvaluationSettings:
         if self.gamma_max > 1.0:
             raise ParameterError(f"gamma_max: expected a coherence limit <= 1, got {self.gamma_max:g}")
 
+    def __reduce__(self):
+        # MappingProxyType does not pickle: rebuild from plain dicts (for multiprocessing)
+        state = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        state["sources"] = dict(self.sources)
+        return (_settings_from_state, (state,))
+
     def replace(self, **changes) -> EvaluationSettings:
         unknown = [k for k in changes if k not in _SETTING_NAMES]
         if unknown:
@@ -128,6 +134,13 @@ class Design:
     settings: EvaluationSettings
     base: str | None = None
     path: str | None = None
+
+    def __reduce__(self):
+        # MappingProxyType does not pickle: rebuild from plain dicts (for multiprocessing)
+        return (
+            _design_from_state,
+            (self.name, self.description, dict(self.parameters), self.settings, self.base, self.path),
+        )
 
     # -- access ---------------------------------------------------------------
     def __getitem__(self, name: str) -> float:
@@ -197,6 +210,16 @@ class Design:
             raise ParameterError(f"design file {path}: expected a new path, got an existing file")
         path.write_text(self.to_toml())
         return path
+
+
+def _settings_from_state(state: dict) -> EvaluationSettings:
+    state = dict(state)
+    state["sources"] = MappingProxyType(dict(state["sources"]))
+    return EvaluationSettings(**state)
+
+
+def _design_from_state(name, description, params, settings, base, path) -> Design:
+    return Design(name, description, MappingProxyType(dict(params)), settings, base, path)
 
 
 def _q(s: str) -> str:

@@ -197,6 +197,13 @@ def _modal(M, C, K, Bk, Bc, S, w, speed_m_s):
         return None
     lam, L, Rk, Rc = factors
     g = 1.0 / ((1j * w)[:, None] - lam[..., None, :])  # (..., n_freq, 2n)
+    if lam.ndim == 1:
+        # one design: a single GEMM (n_out, 2n) @ (2n, n_freq * n_in)
+        two_n, n_in = Rk.shape
+        R = Rk[:, None, :] + (1j * w)[None, :, None] * Rc[:, None, :] if np.any(Bc) else Rk[:, None, :]
+        X = g.T[:, :, None] * R  # (2n, n_freq, n_in)
+        H = (L @ X.reshape(two_n, w.size * n_in)).reshape(L.shape[0], w.size, n_in)
+        return np.moveaxis(H, 1, 0)
     LG = L[..., None, :, :] * g[..., :, None, :]  # (..., n_freq, n_out, 2n)
     H = LG @ Rk[..., None, :, :]
     if np.any(Bc):

@@ -1,0 +1,80 @@
+"""``ride compare DESIGN [DESIGN ...]``: the compare-designs table."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from .._compare import compare_designs
+from .._design import load_design
+from .._outputs import new_run_dir
+from .._validation import ParameterError, check_positive
+
+NAME = "compare"
+HELP = ("compare designs side by side: ride comfort, transmissibility, carbody modes, "
+        "hunting speed, working space; change against the first design in %")
+
+FORMATS = ("table", "md", "csv", "json")
+
+
+def add_arguments(p) -> None:
+    p.add_argument("designs", nargs="+", metavar="DESIGN",
+                   help="shipped design name, design TOML or optimisation output folder; "
+                        "the first is the reference and gives the evaluation settings")
+    speed = p.add_mutually_exclusive_group()
+    speed.add_argument("--speed", type=float, default=None, metavar="KMH",
+                       help="speed in km/h for every design (default: the first design's)")
+    speed.add_argument("--speeds", default=None, metavar="KMH,KMH,...",
+                       help="also a_v at each of these speeds (km/h), e.g. 60,80,100,120; "
+                            "the other columns stay at the first design's speed")
+    p.add_argument("--track", default=None, metavar="NAME",
+                   help="track spectrum for every design (default: the first design's)")
+    p.add_argument("--format", default="table", choices=FORMATS,
+                   help="what to print on stdout (default: table); CSV, Markdown, JSON and a "
+                        "PNG chart are always written to the run folder")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="parent folder of the new run folder (default: outputs/)")
+    p.add_argument("--jobs", type=int, default=2, metavar="J",
+                   help="parallel worker processes (default: 2)")
+
+
+def parse_speeds(text: str) -> tuple[float, ...]:
+    """'60,80,100' -> (60.0, 80.0, 100.0) km/h; ParameterError on anything else."""
+    parts = [s.strip() for s in str(text).split(",") if s.strip()]
+    if not parts:
+        raise ParameterError(f"--speeds: expected comma-separated speeds in km/h, got {text!r}")
+    out = []
+    for s in parts:
+        try:
+            v = float(s)
+        except ValueError:
+            raise ParameterError(
+                f"--speeds: expected comma-separated speeds in km/h, got {s!r} in {text!r}"
+            ) from None
+        out.append(check_positive(v, "--speeds", "km/h"))
+    return tuple(dict.fromkeys(out))  # keep order, drop repeats
+
+
+def run(args) -> int:
+    speeds = parse_speeds(args.speeds) if args.speeds is not None else ()
+    if args.speed is not None:
+        check_positive(args.speed, "--speed", "km/h")
+    if args.jobs < 1:
+        raise ParameterError(f"--jobs: expected at least 1 worker, got {args.jobs}")
+    designs = [load_design(ref) for ref in args.designs]  # unknown names stop here (exit 2)
+    table = compare_designs(
+        designs, sources=args.designs, speed_kmh=args.speed, speeds_kmh=speeds,
+        track=args.track, n_jobs=args.jobs, progress=True,
+    )
+    label = "-vs-".join(dict.fromkeys(d.name for d in designs))[:60]
+    out = new_run_dir(args.out, "compare", label)
+    table.write(out)
+    if args.format == "json":
+        sys.stdout.write(json.dumps({**table.to_dict(), "output_dir": str(out)}, indent=2) + "\n")
+    else:
+        sys.stdout.write({"table": table.to_text, "md": table.to_markdown,
+                          "csv": table.to_csv}[args.format]())
+    written = f"written: {out}/ (compare.csv, compare.md, compare.json, compare.png)"
+    # stdout carries only the requested format when it is machine-readable
+    print(written, file=sys.stdout if args.format == "table" else sys.stderr)
+    return 0
