@@ -1,0 +1,69 @@
+"""`ride` in-process: main(argv) -> int, JSON keys, one-line errors."""
+
+from __future__ import annotations
+
+import importlib
+import json
+
+import pytest
+
+from ridecore.cli import SUBCOMMAND_MODULES, main
+
+REQUIRED_KEYS = {
+    "a_wz", "a_wy", "a_v", "axis_factors", "comfort", "vsth_peak_hz", "vsth_peak",
+    "vbth_peak_hz", "vbth_peak", "dof_counts", "speed_kmh",
+}
+
+
+def test_every_subcommand_module_exists():
+    for name in SUBCOMMAND_MODULES:
+        mod = importlib.import_module(name)
+        assert mod.NAME and callable(mod.run) and callable(mod.add_arguments)
+
+
+def test_run_json_has_the_required_keys_and_writes_files(tmp_path, capsys):
+    assert main(["run", "paper", "--json", "--out", str(tmp_path)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert REQUIRED_KEYS <= set(data)
+    assert data["dof_counts"] == {"track": 4, "vehicle": 40, "human": 10}
+    assert data["axis_factors"] == {"y": 1.4, "z": 1.0}
+    (run_dir,) = list(tmp_path.iterdir())
+    for name in ("metrics.json", "bands.csv", "psd.csv", "seat_psd.png", "weighted_bands.png",
+                 "transmissibility.png"):
+        assert (run_dir / name).is_file(), name
+
+
+def test_runs_never_overwrite(tmp_path, capsys):
+    for _ in range(2):
+        assert main(["run", "paper", "--json", "--no-figures", "--out", str(tmp_path)]) == 0
+    capsys.readouterr()
+    assert len(list(tmp_path.iterdir())) == 2
+
+
+def test_run_table_shows_paper_values(tmp_path, capsys):
+    assert main(["run", "paper", "--no-figures", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "DoF: 54 = track 4 + vehicle 40 + human 10" in out
+    assert "hunting critical speed" in out and "carbody bounce" in out
+    assert "1.240" in out and "uncomfortable" in out  # the paper's column
+
+
+@pytest.mark.parametrize(
+    "argv, words",
+    [
+        (["run", "papr"], "did you mean 'paper'"),
+        (["run", "paper", "--speed", "-10"], "speed_kmh"),
+        (["run", "paper", "--track", "fra9"], "fra"),
+        (["run", "paper", "--speed", "400"], "hunting"),
+        (["run", "missing.toml"], "missing.toml"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(argv, words, tmp_path, capsys):
+    assert main(argv + ["--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("ride: error:") and "\n" not in err and "Traceback" not in err
+    assert words in err
+
+
+def test_unknown_subcommand_exits_2(capsys):
+    assert main(["fly"]) == 2

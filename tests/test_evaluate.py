@@ -1,0 +1,133 @@
+"""The PSD -> a_w chain, the lag-factorised response, and RideMetrics on the paper design."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import ridecore
+from ridecore import iso2631
+from ridecore._assembly import Assembly, Body, Ground, par
+from ridecore._evaluate import WorkingSpaceWarning, _input_psd, frequency_grid, ride_spectra
+from ridecore._frf import frf
+from ridecore._response import lagged_response_spectra
+from ridecore._validation import SpectrumError
+
+
+def test_sdof_white_noise_rms_through_the_psd_chain(as_model):
+    """Base-excited SDOF, white base acceleration G0: the absolute acceleration
+    variance is G0 * pi f_n (1 + 4 zeta^2) / (4 zeta) (closed form of
+    ∫_0^∞ |T(f)|^2 df with T = (k + iwc)/(k - w^2 m + iwc); Newland, Random
+    Vibrations (1993), ch. 7)."""
+    m, k, zeta = 20.0, 2.0e4, 0.15
+    c = 2 * zeta * math.sqrt(k * m)
+    asm = Assembly()
+    asm.add_body(Body("mass", (0, 0, 0), ("z",), par("m")))
+    asm.add_input("u")
+    asm.add_spring("s", ("mass", (0, 0, 0)), Ground({"u": 1.0}), "z", par("k"), par("c"))
+    model = as_model(asm, {"m": m, "k": k, "c": c})
+    f_n = math.sqrt(k / m) / (2 * math.pi)
+    G0 = 0.01  # (m/s^2)^2/Hz, white base acceleration
+    f_hi = 2000.0
+    f = np.geomspace(1e-3, f_hi, 40000)
+    w = 2 * np.pi * f
+    H = frf(model, f, ["mass.z"]).H[:, 0, 0]  # displacement per unit base displacement
+    G_u = G0 / w**4  # base displacement PSD of a white base acceleration
+    G_a = w**4 * np.abs(H) ** 2 * G_u
+    var = iso2631.integrate_psd(f, G_a, f[0], f[-1])
+    # analytic tail beyond f_hi: |T|^2 -> (2 zeta f_n / f)^2
+    var += G0 * (2 * zeta * f_n) ** 2 / f_hi
+    exact = G0 * math.pi * f_n * (1 + 4 * zeta**2) / (4 * zeta)
+    # 1e-4: trapezoid error of 40000 log-spaced points across a zeta = 0.15 peak
+    # (~1e-6) plus the neglected O(1/f^3) part of the tail (~1e-5)
+    assert var == pytest.approx(exact, rel=1e-4)
+
+
+def test_lag_factorised_spectra_equal_h_s_hh(paper):
+    """S_yy = H_e B H_e^H (ridecore._response) equals the general H S_qq H^H."""
+    sp = ride_spectra(paper)
+    model = ridecore.build_model(paper)
+    key = (paper.settings.f_min_hz, paper.settings.f_max_hz, 600)
+    Sq = _input_psd("paper", key, model.speed_m_s, tuple(model.wheelset_x_m),
+                    "coherence-limit", "coherence-limit", 1.0)
+    H = frf(model, sp.f_hz, sp.outputs, inputs=Sq.names).H
+    S = H @ Sq.S @ np.conj(np.swapaxes(H, -1, -2))
+    # 1e-12 of the largest entry: the two routes differ only in summation order
+    assert np.abs(S - sp.S_disp).max() <= 1e-12 * np.abs(S).max()
+    S2 = lagged_response_spectra(model, sp.f_hz, sp.outputs, Sq)
+    assert np.abs(S2 - S).max() <= 1e-12 * np.abs(S).max()
+
+
+def test_paper_metrics_are_self_consistent(paper):
+    m = ridecore.evaluate(paper)
+    # the issue's bound: band sum and continuous integral within 2 %
+    assert m.a_wz_bands == pytest.approx(m.a_wz, rel=0.02)
+    assert m.a_wy_bands == pytest.approx(m.a_wy, rel=0.02)
+    assert m.axis_factor_set == "paper"
+    assert dict(m.axis_factors) == {"y": 1.4, "z": 1.0}
+    # a_v by eq. 19 exactly (same floats)
+    assert m.a_v == pytest.approx(math.hypot(1.4 * m.a_wy, m.a_wz), rel=1e-12)
+    assert m.comfort == iso2631.comfort_label(m.a_v)
+    assert dict(m.dof_counts) == {"track": 4, "vehicle": 40, "human": 10}
+    # weighting can only reduce the Wk/Wd-weighted value below the unweighted r.m.s.
+    # here since |Wk|, |Wd| <= 1.03 and most energy sits where |W| < 1 (1-2 Hz)
+    assert m.a_wz < m.rms_seat_z and m.a_wy < m.rms_seat_y
+    # rigid-seat transmissibility: the paper's 4-5 Hz, 1.5-2.5
+    assert 4.0 <= m.vsth_rigid_peak_hz <= 5.0 and 1.5 <= m.vsth_rigid_peak <= 2.5
+
+
+def test_generic_axis_factors_follow_the_standard(paper):
+    m = ridecore.evaluate(paper, axis_factors="iso-comfort-seat")
+    assert dict(m.axis_factors) == {"x": 1.0, "y": 1.0, "z": 1.0}
+    assert m.a_v == pytest.approx(math.hypot(m.a_wy, m.a_wz), rel=1e-12)
+
+
+def test_response_scales_with_the_input_spectrum(paper):
+    """Linearity: the metrics scale as the square root of a uniform PSD factor."""
+    from ridecore.track import PaperPowerLaw
+
+    p = PaperPowerLaw()
+    scaled = PaperPowerLaw(**{**{f: getattr(p, f) for f in (
+        "vertical_n", "vertical_cross_n", "lateral_n", "lateral_cross_n")},
+        "vertical_C": 4 * p.vertical_C, "vertical_cross_C": 4 * p.vertical_cross_C,
+        "lateral_C": 4 * p.lateral_C, "lateral_cross_C": 4 * p.lateral_cross_C})
+    a = ridecore.evaluate(paper)
+    b = ridecore.evaluate(paper, track=scaled)
+    # exact linearity up to round-off (coherence clip is scale-invariant)
+    assert b.a_wz == pytest.approx(2 * a.a_wz, rel=1e-10)
+    assert b.a_wy == pytest.approx(2 * a.a_wy, rel=1e-10)
+
+
+def test_invalid_lateral_cross_is_refused(paper):
+    with pytest.raises(SpectrumError, match="coherence"):
+        ridecore.evaluate(paper.with_settings(lateral_cross="as-given"))
+
+
+def test_bump_stop_warning_when_3_sigma_exceeds_the_clearance(paper):
+    base = ridecore.evaluate(paper)
+    # the ratio is 3 sigma / clearance: shrinking the clearance scales it exactly
+    ratio = base.working_space["primary_z"]
+    tight = paper.with_overrides({"d_56_z": paper["d_56_z"] * ratio / 1.5})
+    with pytest.warns(WorkingSpaceWarning, match="primary_z"):
+        m = ridecore.evaluate(tight)
+    assert m.working_space["primary_z"] == pytest.approx(1.5, rel=1e-9)  # same sigma, new clearance
+    assert any("bump-stop" in w for w in m.warnings)
+
+
+def test_grid_covers_bands_whose_nominal_is_below_the_exact_centre():
+    # 63 Hz nominal has exact centre 63.1 Hz: the grid must reach its exact upper edge
+    f = frequency_grid(1.0, 63.0, 100)
+    bands = iso2631.third_octave_bands(1.0, 63.0)
+    assert f[-1] >= bands.upper_hz[-1]
+
+
+def test_default_grid_meets_the_convergence_target(paper):
+    """a_v on the default grid within 1e-4 of a 20 000-point reference (issue 7)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = ridecore.evaluate(paper, n_freq=20000)
+        m = ridecore.evaluate(paper)
+    assert abs(m.a_v / ref.a_v - 1) <= 1e-4
