@@ -111,10 +111,14 @@ class ParametricMatrices:
         Returns arrays of shape (..., rows, cols), the batch shape being that of
         the broadcast parameter values.
         """
-        coefs = {
-            name: [np.asarray(f(values, speed_m_s), dtype=float) for f in self.coefs[name]]
-            for name in self.bases
-        }
+        coefs = {name: [f(values, speed_m_s) for f in self.coefs[name]] for name in self.bases}
+        if all(isinstance(c, float | int) for cs in coefs.values() for c in cs):
+            # one design (the common case): plain float vectors, no broadcasting
+            return {
+                name: np.tensordot(np.array(coefs[name], dtype=float), basis, axes=(0, 0))
+                for name, basis in self.bases.items()
+            }
+        coefs = {name: [np.asarray(c, dtype=float) for c in cs] for name, cs in coefs.items()}
         # one batch shape for every matrix, even those no batched parameter touches
         batch = np.broadcast_shapes(*(c.shape for cs in coefs.values() for c in cs))
         out = {}

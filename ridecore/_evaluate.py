@@ -93,6 +93,40 @@ def frequency_grid(
     return f
 
 
+@dataclass(frozen=True)
+class _Quadrature:
+    """Linear functionals of a PSD sampled on one grid, as weight vectors.
+
+    Every integral of the metrics is linear in the PSD, so it is the dot product of
+    the PSD with the integral of each unit sample: the weights are obtained by
+    applying ridecore.iso2631's own integrators to the identity matrix once per
+    grid (cached), and each evaluation is then a few matrix-vector products.
+    """
+
+    bands: object
+    band: np.ndarray  # (n_band, n_freq): 1/3-octave band mean squares
+    plain: np.ndarray  # (n_freq,): ∫ G df over the band range
+    full: np.ndarray  # (n_freq,): ∫ G df over the whole grid
+    weighted: Mapping[str, np.ndarray]  # name -> (n_freq,): ∫ |W|^2 G df over the band range
+    band_w: Mapping[str, np.ndarray]  # name -> (n_band,): |W| at the nominal band centres
+
+
+@functools.lru_cache(maxsize=32)
+def _quadrature(f_key) -> _Quadrature:
+    f = frequency_grid(*f_key)
+    eye = np.eye(f.size)
+    bands = iso2631.third_octave_bands(f_key[0], f_key[1])
+    lo, hi = float(bands.lower_hz[0]), float(bands.upper_hz[-1])
+    return _Quadrature(
+        bands=bands,
+        band=np.ascontiguousarray(iso2631.band_mean_square(f, eye, bands).T),
+        plain=iso2631.integrate_psd(f, eye, lo, hi),
+        full=iso2631.integrate_psd(f, eye, f[0], f[-1]),
+        weighted={w: iso2631.weighted_mean_square(f, eye, w, lo, hi) for w in ("Wk", "Wd", "Wb")},
+        band_w={w: iso2631.band_weights(w, bands) for w in ("Wk", "Wd")},
+    )
+
+
 @functools.lru_cache(maxsize=64)
 def _input_psd(track, f_key, speed_m_s, wheelset_x_m, lateral_cross, vertical_cross, gamma_max):
     """Input spectral matrix, cached: it depends on the track, the speed and the
@@ -140,6 +174,12 @@ class RideSpectra:
     speed_m_s: float
     adjustments: tuple[str, ...]
     dof_counts: Mapping[str, int]
+    P_disp: np.ndarray = field(default=None, repr=False)  # (n_freq, n_out) displacement PSDs
+
+    def __post_init__(self):
+        if self.P_disp is None:
+            T = self.He @ self.B
+            object.__setattr__(self, "P_disp", np.einsum("fok,fok->fo", T, np.conj(self.He)).real)
 
     def cross(self, a: str, b: str) -> np.ndarray:
         """Displacement cross-spectrum S_ab (n_freq,) complex, m^2/Hz."""
@@ -148,7 +188,7 @@ class RideSpectra:
 
     def psd_disp(self, name: str) -> np.ndarray:
         """Displacement PSD (n_freq,), m^2/Hz."""
-        return self.cross(name, name).real
+        return self.P_disp[:, self.outputs.index(name)]
 
     def psd_acc(self, name: str) -> np.ndarray:
         """Acceleration PSD (n_freq,), (m/s^2)^2/Hz: w^4 times the displacement PSD."""
@@ -375,16 +415,17 @@ def analyse(
 
     sp = ride_spectra(design, speed_kmh, track_name, n_freq=n_freq)
     f = sp.f_hz
+    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
+    Q = _quadrature(f_key)
     Gz, Gy = sp.psd_acc("seat_z"), sp.psd_acc("seat_y")
-    bands = iso2631.third_octave_bands(s.f_min_hz, s.f_max_hz)
-    lo, hi = float(bands.lower_hz[0]), float(bands.upper_hz[-1])
+    bands = Q.bands
 
-    a_wz = math.sqrt(iso2631.weighted_mean_square(f, Gz, "Wk", lo, hi))
-    a_wy = math.sqrt(iso2631.weighted_mean_square(f, Gy, "Wd", lo, hi))
-    bz = np.sqrt(iso2631.band_mean_square(f, Gz, bands))
-    by = np.sqrt(iso2631.band_mean_square(f, Gy, bands))
-    wz_b = iso2631.band_weights("Wk", bands) * bz
-    wy_b = iso2631.band_weights("Wd", bands) * by
+    a_wz = math.sqrt(Q.weighted["Wk"] @ Gz)
+    a_wy = math.sqrt(Q.weighted["Wd"] @ Gy)
+    bz = np.sqrt(np.maximum(Q.band @ Gz, 0.0))
+    by = np.sqrt(np.maximum(Q.band @ Gy, 0.0))
+    wz_b = Q.band_w["Wk"] * bz
+    wy_b = Q.band_w["Wd"] * by
     a_wz_b = float(np.sqrt(np.sum(wz_b**2)))
     a_wy_b = float(np.sqrt(np.sum(wy_b**2)))
     a_v = iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, factors)
@@ -400,7 +441,7 @@ def analyse(
     vbth = np.abs(sp.transmissibility("head_z", "backrest_z"))
     vsth_f, vsth_p = _peak(f, vsth, t_lo, t_hi)
     vbth_f, vbth_p = _peak(f, vbth, t_lo, t_hi)
-    Hh = _rigid_seat_frf(_human_key(design), (s.f_min_hz, s.f_max_hz, int(n_freq)))
+    Hh = _rigid_seat_frf(_human_key(design), f_key)
     together = np.abs(Hh[:, 0] + Hh[:, 1])  # seat and backrest moving together
     vr_f, vr_p = _peak(f, together, t_lo, t_hi)
     br_f, br_p = _peak(f, np.abs(Hh[:, 1]), t_lo, t_hi)
@@ -408,8 +449,8 @@ def analyse(
     Gfz, Gfy = sp.psd_acc("floor_z"), sp.psd_acc("floor_y")
     wz_sp = float(iso2631.sperling_wz(f, Gfz, "z"))
     wy_sp = float(iso2631.sperling_wz(f, Gfy, "y"))
-    a_wb = math.sqrt(iso2631.weighted_mean_square(f, Gfz, "Wb", lo, hi))
-    a_wd_y = math.sqrt(iso2631.weighted_mean_square(f, Gfy, "Wd", lo, hi))
+    a_wb = math.sqrt(Q.weighted["Wb"] @ Gfz)
+    a_wd_y = math.sqrt(Q.weighted["Wd"] @ Gfy)
     n_mv = float(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
 
     ws = {}
@@ -417,7 +458,8 @@ def analyse(
     p = design.values()
     for stage, clearance in _WORKING_SPACE.items():
         names = [o for o in sp.outputs if o.startswith(stage)]
-        sig = max(math.sqrt(iso2631.integrate_psd(f, sp.psd_disp(o), f[0], f[-1])) for o in names)
+        cols = [sp.outputs.index(o) for o in names]
+        sig = math.sqrt(float(np.max(Q.full @ sp.P_disp[:, cols])))
         ratio = 3 * sig / p[clearance]
         ws[stage] = float(ratio)
         if ratio > 1:
@@ -453,8 +495,8 @@ def analyse(
         vsth_rigid_peak=vr_p,
         vbth_rigid_peak_hz=br_f,
         vbth_rigid_peak=br_p,
-        rms_seat_z=math.sqrt(iso2631.integrate_psd(f, Gz, lo, hi)),
-        rms_seat_y=math.sqrt(iso2631.integrate_psd(f, Gy, lo, hi)),
+        rms_seat_z=math.sqrt(Q.plain @ Gz),
+        rms_seat_y=math.sqrt(Q.plain @ Gy),
         sperling_z=wz_sp,
         sperling_y=wy_sp,
         n_mv=n_mv,

@@ -82,10 +82,13 @@ def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarra
             continue
         lam, L, Rk, Rc = factors
         two_n = lam.size
-        # sum over wheelsets: (2n, 4, n_w) @ (n_w, n_freq) -> (2n, 4, n_freq)
-        Reff = np.swapaxes(Rk.reshape(two_n, n_w, 4), 1, 2) @ pT
+        # sum over wheelsets as one GEMM: (2n*4, n_w) @ (n_w, n_freq) -> (2n, 4, n_freq)
+        def per_wheelset(R):
+            return np.swapaxes(R.reshape(two_n, n_w, 4), 1, 2).reshape(two_n * 4, n_w)
+
+        Reff = (per_wheelset(Rk) @ pT).reshape(two_n, 4, f.size)
         if np.any(Bcb):
-            Reff = Reff + (1j * w) * (np.swapaxes(Rc.reshape(two_n, n_w, 4), 1, 2) @ pT)
+            Reff = Reff + (1j * w) * (per_wheelset(Rc) @ pT).reshape(two_n, 4, f.size)
         g = 1.0 / ((1j * w)[None, :] - lam[:, None])  # (2n, n_freq)
         X = Reff * g[:, None, :]
         He += (L @ X.reshape(two_n, 4 * f.size)).reshape(L.shape[0], 4, f.size)
