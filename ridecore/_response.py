@@ -24,6 +24,12 @@ from ._frf import _direct, coupling_blocks, modal_factors
 __all__ = ["lagged_response", "lagged_response_spectra", "lag_factors"]
 
 
+def _per_wheelset(R: np.ndarray, n_w: int) -> np.ndarray:
+    """(2n, n_w*4) input columns ordered (wheelset, rail input) -> (2n*4, n_w)."""
+    two_n = R.shape[0]
+    return np.swapaxes(R.reshape(two_n, n_w, 4), 1, 2).reshape(two_n * 4, n_w)
+
+
 def lag_factors(inputs) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
     """(p (n_freq, n_w), B (n_freq, 4, 4), names per wheelset) of an InputPSD."""
     f = inputs.f_hz
@@ -83,12 +89,9 @@ def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarra
         lam, L, Rk, Rc = factors
         two_n = lam.size
         # sum over wheelsets as one GEMM: (2n*4, n_w) @ (n_w, n_freq) -> (2n, 4, n_freq)
-        def per_wheelset(R):
-            return np.swapaxes(R.reshape(two_n, n_w, 4), 1, 2).reshape(two_n * 4, n_w)
-
-        Reff = (per_wheelset(Rk) @ pT).reshape(two_n, 4, f.size)
+        Reff = (_per_wheelset(Rk, n_w) @ pT).reshape(two_n, 4, f.size)
         if np.any(Bcb):
-            Reff = Reff + (1j * w) * (per_wheelset(Rc) @ pT).reshape(two_n, 4, f.size)
+            Reff = Reff + (1j * w) * (_per_wheelset(Rc, n_w) @ pT).reshape(two_n, 4, f.size)
         g = 1.0 / ((1j * w)[None, :] - lam[:, None])  # (2n, n_freq)
         X = Reff * g[:, None, :]
         He += (L @ X.reshape(two_n, 4 * f.size)).reshape(L.shape[0], 4, f.size)
