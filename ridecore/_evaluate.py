@@ -329,13 +329,15 @@ def _peak(f, mag, lo, hi) -> tuple[float, float]:
     three samples around the maximum in log f (the grid is log-spaced)."""
     sel = np.flatnonzero((f >= lo) & (f <= hi))
     i = sel[int(np.argmax(mag[sel]))]
-    if 0 < i < f.size - 1 and sel[0] < i < sel[-1]:
-        x = np.log(f[i - 1 : i + 2])
-        y = mag[i - 1 : i + 2]
-        a, b, c = np.polyfit(x - x[1], y, 2)
+    if sel[0] < i < sel[-1]:
+        # parabola through (x_k, y_k), k = i-1, i, i+1, on the uniform log grid (step h)
+        h = math.log(f[i + 1] / f[i])
+        y0, y1, y2 = float(mag[i - 1]), float(mag[i]), float(mag[i + 1])
+        a = (y0 - 2 * y1 + y2) / (2 * h * h)
+        b = (y2 - y0) / (2 * h)
         if a < 0:
-            dx = float(np.clip(-b / (2 * a), x[0] - x[1], x[2] - x[1]))
-            return float(np.exp(x[1] + dx)), float(c + b * dx + a * dx * dx)
+            dx = min(max(-b / (2 * a), -h), h)
+            return float(f[i] * math.exp(dx)), y1 + b * dx + a * dx * dx
     return float(f[i]), float(mag[i])
 
 

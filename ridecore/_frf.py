@@ -26,6 +26,7 @@ block falls back to the direct solve.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -43,9 +44,9 @@ __all__ = [
     "check_stability",
 ]
 
-#: condition number of the eigenvector matrix above which a block is solved
-#: directly: the modal route loses about log10(cond) digits, so 1e6 keeps the
-#: modal result within ~1e-10 of the direct solve
+#: 1-norm condition number of the eigenvector matrix above which a block is
+#: solved directly: the modal route loses about log10(cond) digits, so 1e6 keeps
+#: the modal result within ~1e-10 of the direct solve
 MAX_EIGVEC_COND = 1e6
 #: an eigenvalue with real part above this fraction of the largest |lambda|
 #: (and above 1e-9 1/s) is unstable; round-off of a stable rigid mode is ~1e-15
@@ -118,6 +119,16 @@ def _nonzero_pattern(X: np.ndarray, scale: np.ndarray) -> np.ndarray:
     return np.any(pat, axis=tuple(range(X.ndim - 2))) if X.ndim > 2 else pat
 
 
+@functools.lru_cache(maxsize=256)
+def _components_of(pattern_bytes: bytes, n: int) -> np.ndarray:
+    """Connected-component labels (n,) of a boolean coupling pattern, cached: in a
+    study the pattern repeats while the values change."""
+    pattern = np.frombuffer(pattern_bytes, dtype=bool).reshape(n, n)
+    _, labels = connected_components(pattern, directed=False)
+    labels.setflags(write=False)
+    return labels
+
+
 def coupling_blocks(
     M: np.ndarray,
     C: np.ndarray,
@@ -138,11 +149,11 @@ def coupling_blocks(
         | _nonzero_pattern(C, np.diagonal(C, axis1=-2, axis2=-1))
     )
     pattern = pattern | pattern.T
-    ncomp, labels = connected_components(pattern, directed=False)
+    labels = _components_of(pattern.tobytes(), n)
     Bany = np.abs(B).reshape(-1, n, B.shape[-1]).max(axis=(0, 2)) > 0
     Sany = np.any(np.abs(S) > 0, axis=0)
     blocks = []
-    for c in range(ncomp):
+    for c in range(int(labels.max()) + 1):
         idx = np.flatnonzero(labels == c)
         if Bany[idx].any() and Sany[idx].any():
             blocks.append(idx)
@@ -180,12 +191,19 @@ def modal_factors(M, C, K, Bk, Bc, S, speed_m_s=None):
     A = state_matrix(M, C, K)
     lam, V = np.linalg.eig(A)
     check_stability(lam, speed_m_s)
-    if np.any(np.linalg.cond(V) > MAX_EIGVEC_COND):
+    n_in = Bk.shape[-1]
+    MB = np.linalg.solve(M, np.concatenate([Bk, Bc], axis=-1))
+    two_n = 2 * n
+    # one LU of V for the input projections and V^-1 itself (for the condition number)
+    rhs = np.zeros(M.shape[:-2] + (two_n, 2 * n_in + two_n), dtype=complex)
+    rhs[..., n:, : 2 * n_in] = MB
+    rhs[..., :, 2 * n_in :] = np.eye(two_n)
+    X = np.linalg.solve(V, rhs)
+    Vinv = X[..., 2 * n_in :]
+    cond1 = np.abs(V).sum(axis=-2).max(axis=-1) * np.abs(Vinv).sum(axis=-2).max(axis=-1)
+    if np.any(cond1 > MAX_EIGVEC_COND):
         return None
-    rhs_k = np.concatenate([np.zeros_like(Bk), np.linalg.solve(M, Bk)], axis=-2)
-    rhs_c = np.concatenate([np.zeros_like(Bc), np.linalg.solve(M, Bc)], axis=-2)
-    Rk = np.linalg.solve(V, rhs_k.astype(complex))  # (..., 2n, n_in)
-    Rc = np.linalg.solve(V, rhs_c.astype(complex))
+    Rk, Rc = X[..., :n_in], X[..., n_in : 2 * n_in]  # (..., 2n, n_in)
     L = S @ V[..., :n, :]  # (..., n_out, 2n)
     return lam, L, Rk, Rc
 

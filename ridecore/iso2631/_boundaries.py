@@ -14,6 +14,7 @@ values can differ from the print in the third figure.
 from __future__ import annotations
 
 from collections.abc import Sequence
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,6 +49,7 @@ _F_MIN_HZ, _F_MAX_HZ = 1.0, 80.0  # the 1985 boundaries are defined on 1-80 Hz o
 _RCB_DIVISOR = 3.15
 
 
+@functools.lru_cache(maxsize=128)
 def _exposure(exposure_h: float) -> float:
     t = check_positive(exposure_h, "exposure_h", "h")
     # rtol: callers write 25 min as 25/60 or 0.4167 h; distinct entries differ by > 50 %
@@ -136,6 +138,16 @@ class ExposureAssessment:
 _BOUNDARIES = {"reduced-comfort": reduced_comfort_boundary, "fdp": fdp_boundary}
 
 
+@functools.lru_cache(maxsize=64)
+def _limit_table(boundary: str, nominal_hz: tuple, times: tuple, axis: str) -> np.ndarray:
+    """Boundary values (n_exposure, n_band), cached: studies assess thousands of
+    spectra on the same bands."""
+    f = np.asarray(nominal_hz)
+    out = np.stack([_BOUNDARIES[boundary](f, t, axis) for t in times])
+    out.setflags(write=False)
+    return out
+
+
 def assess_exposure(
     bands: ThirdOctaveBands,
     band_rms,
@@ -203,7 +215,7 @@ def assess_exposure(
         raise ParameterError(
             f"bands: expected at least one band within 1-80 Hz, got {f[0]:g}-{f[-1]:g} Hz"
         )
-    limit = np.stack([_BOUNDARIES[boundary](f, t, axis) for t in times])  # (n_exposure, n_band)
+    limit = _limit_table(boundary, tuple(f.tolist()), times, axis)  # (n_exposure, n_band)
     ratio = a / limit
     outside = np.where(assessed, ratio > 1.0, False)
     exceeding = tuple(f[row] for row in outside)  # boolean indexing copies

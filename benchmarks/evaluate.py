@@ -1,0 +1,182 @@
+"""Benchmark: cost of one ``ridecore.evaluate`` and what it is made of, one process.
+
+Measures (all ratios against baselines run in this same process):
+
+1. ``evaluate`` per design (a study-like override each time) against the time of its
+   own eigen-decompositions alone (the floor of the modal method);
+2. the same pipeline built on ``control.frequency_response`` (python-control, slycot)
+   for the FRF, at equal accuracy (a_v compared);
+3. throughput through the batch engine (``evaluate_batch``) with 1 and 2 workers;
+4. a_v error against a 20 000-point reference as a function of the grid size;
+5. scaling of time and memory with the number of frequencies, of DoF (track elements)
+   and of designs -> ``--plot PATH`` writes one PNG.
+
+Run:  python benchmarks/evaluate.py [--quick] [--plot docs/performance_scaling.png]
+Figures go in docs/PERFORMANCE.md (with the machine).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+import tracemalloc
+import warnings
+
+import numpy as np
+
+import ridecore
+from ridecore import iso2631
+from ridecore._batch import evaluate_batch
+from ridecore._evaluate import _input_psd, _quadrature, frequency_grid
+from ridecore._frf import coupling_blocks, state_matrix
+
+warnings.simplefilter("ignore")
+
+
+def _median_time(fn, n):
+    ts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+def eig_only(design):
+    """The eigen-decompositions evaluate needs: one per decoupled block."""
+    m = ridecore.build_model(design)
+    S = m.output_rows(["seat_z", "seat_y", "backrest_z", "head_z"])
+    blocks = coupling_blocks(m.M, m.C, m.K, np.concatenate([m.Kq, m.Cq], -1), S)
+    mats = [state_matrix(m.M[np.ix_(b, b)], m.C[np.ix_(b, b)], m.K[np.ix_(b, b)]) for b in blocks]
+
+    def run():
+        for A in mats:
+            np.linalg.eig(A)
+
+    return run
+
+
+def control_pipeline(design, n_freq):
+    """a_v with the FRF from control.frequency_response (same inputs, same metrics)."""
+    import control
+    from frf import state_space  # benchmarks/frf.py (the script's folder is on sys.path)
+
+    s = design.settings
+    m = ridecore.build_model(design)
+    f_key = (s.f_min_hz, s.f_max_hz, n_freq)
+    f = frequency_grid(*f_key)
+    Sq = _input_psd(s.track, f_key, m.speed_m_s, tuple(m.wheelset_x_m), s.lateral_cross,
+                    s.vertical_cross, s.gamma_max)
+    cols = [m.inputs.index(n) for n in Sq.names]
+    S = m.output_rows(["seat_z", "seat_y"])
+    sys = control.ss(*state_space(m, S, cols))
+    H = np.moveaxis(np.asarray(control.frequency_response(sys, 2 * np.pi * f).complex), -1, 0)
+    Syy = H @ Sq.S @ np.conj(np.swapaxes(H, -1, -2))
+    w4 = (2 * np.pi * f) ** 4
+    Q = _quadrature(f_key)
+    a_wz = np.sqrt(Q.weighted["Wk"] @ (w4 * Syy[:, 0, 0].real))
+    a_wy = np.sqrt(Q.weighted["Wd"] @ (w4 * Syy[:, 1, 1].real))
+    return iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, dict(iso2631.AXIS_FACTORS[s.axis_factors]))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and rows")
+    ap.add_argument("--plot", default=None, help="write the scaling plot PNG here")
+    args = ap.parse_args(argv)
+    reps = 10 if args.quick else 40
+    d = ridecore.load_design("paper")
+    print(f"machine: {platform.machine()} {os.cpu_count()} cores, python {platform.python_version()}, "
+          f"numpy {np.__version__}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
+    ridecore.evaluate(d)  # warm caches (input PSD, quadrature, basis)
+
+    k = iter(range(10**6))
+    t_eval = _median_time(lambda: ridecore.evaluate(d.with_overrides({"k_56_z": 5.3e5 + next(k)})), reps)
+    t_eig = _median_time(eig_only(d), reps)
+    print("\n1. one evaluation (paper design, default grid)")
+    print(f"   evaluate            {t_eval * 1e3:8.2f} ms")
+    print(f"   its eig alone       {t_eig * 1e3:8.2f} ms   ratio evaluate/eig = {t_eval / t_eig:.1f}")
+
+    try:
+        n = ridecore._evaluate.DEFAULT_N_FREQ
+        t_ctl = _median_time(lambda: control_pipeline(d, n), max(3, reps // 8))
+        av_ctl = control_pipeline(d, n)
+        av = ridecore.evaluate(d).a_v
+        print("\n2. same pipeline on control.frequency_response")
+        print(f"   control pipeline    {t_ctl * 1e3:8.2f} ms   ratio control/evaluate = {t_ctl / t_eval:.1f}"
+              f"   a_v {av_ctl:.10f} vs {av:.10f} (rel diff {abs(av_ctl / av - 1):.1e})")
+    except ImportError:
+        print("\n2. skipped: python-control not installed (pip install -e '.[bench]')")
+
+    rows = 100 if args.quick else 400
+    X = np.linspace(4.0e5, 7.0e5, rows)[:, None]
+    print(f"\n3. batch engine, {rows} evaluations (k_56_z overrides)")
+    rates = {}
+    for jobs, backend in ((1, "sequential"), (2, "loky")):
+        r = evaluate_batch(d, ["k_56_z"], X, ["a_v"], n_jobs=jobs, backend=backend, progress=False)
+        r = evaluate_batch(d, ["k_56_z"], X, ["a_v"], n_jobs=jobs, backend=backend, progress=False)
+        rates[jobs] = rows / r.elapsed_s
+        print(f"   {jobs} worker(s) ({backend:10s}) {rates[jobs]:8.1f} evaluations/s")
+    print(f"   speed-up 2 vs 1: {rates[2] / rates[1]:.2f} (parallel efficiency {rates[2] / rates[1] / 2:.0%})")
+
+    print("\n4. a_v error against a 20 000-point reference")
+    ref = ridecore.evaluate(d, n_freq=20000).a_v
+    conv = []
+    for n in (150, 200, 300, 400, 500, 600, 800, 1200, 2000):
+        e = abs(ridecore.evaluate(d, n_freq=n).a_v / ref - 1)
+        conv.append((n, e))
+        print(f"   n_freq {n:6d}   rel error {e:.2e}")
+
+    print("\n5. scaling")
+    sc_f = []
+    for n in (100, 300, 600, 1200, 2500, 5000):
+        ridecore.evaluate(d, n_freq=n)
+        t = _median_time(lambda n=n: ridecore.evaluate(d, n_freq=n), max(3, reps // 8))
+        tracemalloc.start()
+        ridecore.evaluate(d, n_freq=n)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        sc_f.append((n, t, peak))
+        print(f"   n_freq {n:5d}: {t * 1e3:8.2f} ms, peak {peak / 2**20:6.1f} MiB")
+    sc_dof = []
+    for te in ("none", "paper", "per-wheelset"):
+        dd = d.with_settings(track_elements=te)
+        ridecore.evaluate(dd)
+        n_dof = ridecore.build_model(dd).n_dof
+        t = _median_time(lambda dd=dd: ridecore.evaluate(dd), max(3, reps // 4))
+        sc_dof.append((n_dof, t))
+        print(f"   {n_dof} DoF (track {te}): {t * 1e3:8.2f} ms")
+    sc_b = []
+    for B in (10, 40, 160):
+        Xb = np.linspace(4.0e5, 7.0e5, B)[:, None]
+        r = evaluate_batch(d, ["k_56_z"], Xb, ["a_v"], backend="sequential", progress=False)
+        sc_b.append((B, r.elapsed_s))
+        print(f"   {B:4d} designs (sequential): {r.elapsed_s:6.2f} s ({r.elapsed_s / B * 1e3:.2f} ms each)")
+
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(1, 4, figsize=(15, 3.4), constrained_layout=True)
+        ax[0].loglog([c[0] for c in conv], [c[1] for c in conv], "o-")
+        ax[0].axhline(1e-4, ls="--", c="k", lw=0.8)
+        ax[0].set(xlabel="n_freq", ylabel="a_v rel. error", title="grid convergence")
+        ax[1].loglog([s[0] for s in sc_f], [s[1] * 1e3 for s in sc_f], "o-", label="time (ms)")
+        ax[1].loglog([s[0] for s in sc_f], [s[2] / 2**20 for s in sc_f], "s--", label="peak MiB")
+        ax[1].set(xlabel="n_freq", title="frequencies")
+        ax[1].legend()
+        ax[2].plot([s[0] for s in sc_dof], [s[1] * 1e3 for s in sc_dof], "o-")
+        ax[2].set(xlabel="DoF", ylabel="ms per evaluation", title="model size")
+        ax[3].plot([s[0] for s in sc_b], [s[1] for s in sc_b], "o-")
+        ax[3].set(xlabel="designs", ylabel="s (1 worker)", title="number of designs")
+        fig.savefig(args.plot, dpi=100)
+        print(f"\nplot: {args.plot}")
+
+
+if __name__ == "__main__":
+    main()
