@@ -101,14 +101,14 @@ def main(argv=None):
                            ("all 54 DoF", list(model.dofs))):
         S = model.output_rows(outputs)
         cols = list(range(len(model.inputs)))
-        t_modal, H_modal = _best(lambda: frf(model, f, outputs).H, args.repeat)
-        t_direct, H_direct = _best(lambda: frf(model, f, outputs, method="direct").H, args.repeat)
-        t_loop, H_loop = _best(lambda: loop_solve(model, f, S, cols), max(1, args.repeat // 2))
+        t_modal, H_modal = _best(lambda o=outputs: frf(model, f, o).H, args.repeat)
+        t_direct, H_direct = _best(lambda o=outputs: frf(model, f, o, method="direct").H, args.repeat)
+        t_loop, H_loop = _best(lambda S=S, c=cols: loop_solve(model, f, S, c), max(1, args.repeat // 2))
         rows = [("ridecore.frf (modal)", t_modal, rel_err(H_modal, H_direct)),
                 ("(a) per-frequency solve loop", t_loop, rel_err(H_loop, H_direct)),
                 ("(b) stacked solve", t_direct, 0.0)]
         if have_control:
-            t_ctl, H_ctl = _best(lambda: control_fr(model, f, S, cols), max(1, args.repeat // 2))
+            t_ctl, H_ctl = _best(lambda S=S, c=cols: control_fr(model, f, S, c), max(1, args.repeat // 2))
             rows.append(("(c) control.frequency_response", t_ctl, rel_err(H_ctl, H_direct)))
         print(f"\n{label}, {f.size} frequencies, {len(cols)} inputs, {model.n_dof} DoF")
         print(f"  {'method':34s} {'time (ms)':>10s} {'ratio to modal':>15s} {'max rel err vs (b)':>19s}")

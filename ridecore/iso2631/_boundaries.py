@@ -13,8 +13,8 @@ values can differ from the print in the third figure.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
