@@ -77,8 +77,8 @@ def control_pipeline(design, n_freq):
     Syy = H @ Sq.S @ np.conj(np.swapaxes(H, -1, -2))
     w4 = (2 * np.pi * f) ** 4
     Q = _quadrature(f_key)
-    a_wz = np.sqrt(Q.weighted["Wk"] @ (w4 * Syy[:, 0, 0].real))
-    a_wy = np.sqrt(Q.weighted["Wd"] @ (w4 * Syy[:, 1, 1].real))
+    a_wz = np.sqrt(Q.weighted("Wk", w4 * Syy[:, 0, 0].real))
+    a_wy = np.sqrt(Q.weighted("Wd", w4 * Syy[:, 1, 1].real))
     return iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, dict(iso2631.AXIS_FACTORS[s.axis_factors]))
 
 

@@ -93,38 +93,74 @@ def frequency_grid(
     return f
 
 
+#: largest grid for which the quadrature weights are precomputed (they come from
+#: applying the integrators to the identity: memory grows as n_freq^2)
+QUADRATURE_WEIGHTS_MAX_N = 1500
+
+
 @dataclass(frozen=True)
 class _Quadrature:
-    """Linear functionals of a PSD sampled on one grid, as weight vectors.
+    """The integrals of the metrics on one grid (all linear in the PSD).
 
-    Every integral of the metrics is linear in the PSD, so it is the dot product of
-    the PSD with the integral of each unit sample: the weights are obtained by
-    applying ridecore.iso2631's own integrators to the identity matrix once per
-    grid (cached), and each evaluation is then a few matrix-vector products.
+    For grids up to QUADRATURE_WEIGHTS_MAX_N points each integral is a weight
+    vector, obtained by applying ridecore.iso2631's own integrators to the
+    identity once per grid (cached), so an evaluation needs only dot products;
+    larger (reference) grids call the integrators directly.  Same numbers either
+    way, to round-off.
     """
 
+    f: np.ndarray
     bands: object
-    band: np.ndarray  # (n_band, n_freq): 1/3-octave band mean squares
-    plain: np.ndarray  # (n_freq,): ∫ G df over the band range
-    full: np.ndarray  # (n_freq,): ∫ G df over the whole grid
-    weighted: Mapping[str, np.ndarray]  # name -> (n_freq,): ∫ |W|^2 G df over the band range
-    band_w: Mapping[str, np.ndarray]  # name -> (n_band,): |W| at the nominal band centres
+    lo: float
+    hi: float
+    weights: Mapping[str, np.ndarray] | None
+
+    def band(self, G):
+        """1/3-octave band mean squares (n_band,) of a PSD (n_freq,)."""
+        if self.weights is not None:
+            return self.weights["band"] @ G
+        return iso2631.band_mean_square(self.f, G, self.bands)
+
+    def weighted(self, name: str, G) -> float:
+        """∫ |W|^2 G df over the band range."""
+        if self.weights is not None:
+            return float(self.weights[name] @ G)
+        return float(iso2631.weighted_mean_square(self.f, G, name, self.lo, self.hi))
+
+    def plain(self, G) -> float:
+        """∫ G df over the band range."""
+        if self.weights is not None:
+            return float(self.weights["plain"] @ G)
+        return float(iso2631.integrate_psd(self.f, G, self.lo, self.hi))
+
+    def full(self, G):
+        """∫ G df over the whole grid, for G (n_freq, k) -> (k,)."""
+        if self.weights is not None:
+            return self.weights["full"] @ G
+        return iso2631.integrate_psd(self.f, np.asarray(G).T, self.f[0], self.f[-1])
+
+
+@functools.lru_cache(maxsize=32)
+def _band_weights(name: str, f_key) -> np.ndarray:
+    """|W| at the nominal band centres (ISO 2631-1 Table 3 convention), cached."""
+    return iso2631.band_weights(name, iso2631.third_octave_bands(f_key[0], f_key[1]))
 
 
 @functools.lru_cache(maxsize=32)
 def _quadrature(f_key) -> _Quadrature:
     f = frequency_grid(*f_key)
-    eye = np.eye(f.size)
     bands = iso2631.third_octave_bands(f_key[0], f_key[1])
     lo, hi = float(bands.lower_hz[0]), float(bands.upper_hz[-1])
-    return _Quadrature(
-        bands=bands,
-        band=np.ascontiguousarray(iso2631.band_mean_square(f, eye, bands).T),
-        plain=iso2631.integrate_psd(f, eye, lo, hi),
-        full=iso2631.integrate_psd(f, eye, f[0], f[-1]),
-        weighted={w: iso2631.weighted_mean_square(f, eye, w, lo, hi) for w in ("Wk", "Wd", "Wb")},
-        band_w={w: iso2631.band_weights(w, bands) for w in ("Wk", "Wd")},
-    )
+    weights = None
+    if f.size <= QUADRATURE_WEIGHTS_MAX_N:
+        eye = np.eye(f.size)
+        weights = {
+            "band": np.ascontiguousarray(iso2631.band_mean_square(f, eye, bands).T),
+            "plain": iso2631.integrate_psd(f, eye, lo, hi),
+            "full": iso2631.integrate_psd(f, eye, f[0], f[-1]),
+            **{w: iso2631.weighted_mean_square(f, eye, w, lo, hi) for w in ("Wk", "Wd", "Wb")},
+        }
+    return _Quadrature(f, bands, lo, hi, weights)
 
 
 @functools.lru_cache(maxsize=64)
@@ -422,12 +458,12 @@ def analyse(
     Gz, Gy = sp.psd_acc("seat_z"), sp.psd_acc("seat_y")
     bands = Q.bands
 
-    a_wz = math.sqrt(Q.weighted["Wk"] @ Gz)
-    a_wy = math.sqrt(Q.weighted["Wd"] @ Gy)
-    bz = np.sqrt(np.maximum(Q.band @ Gz, 0.0))
-    by = np.sqrt(np.maximum(Q.band @ Gy, 0.0))
-    wz_b = Q.band_w["Wk"] * bz
-    wy_b = Q.band_w["Wd"] * by
+    a_wz = math.sqrt(Q.weighted("Wk", Gz))
+    a_wy = math.sqrt(Q.weighted("Wd", Gy))
+    bz = np.sqrt(np.maximum(Q.band(Gz), 0.0))
+    by = np.sqrt(np.maximum(Q.band(Gy), 0.0))
+    wz_b = _band_weights("Wk", f_key) * bz
+    wy_b = _band_weights("Wd", f_key) * by
     a_wz_b = float(np.sqrt(np.sum(wz_b**2)))
     a_wy_b = float(np.sqrt(np.sum(wy_b**2)))
     a_v = iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, factors)
@@ -451,8 +487,8 @@ def analyse(
     Gfz, Gfy = sp.psd_acc("floor_z"), sp.psd_acc("floor_y")
     wz_sp = float(iso2631.sperling_wz(f, Gfz, "z"))
     wy_sp = float(iso2631.sperling_wz(f, Gfy, "y"))
-    a_wb = math.sqrt(Q.weighted["Wb"] @ Gfz)
-    a_wd_y = math.sqrt(Q.weighted["Wd"] @ Gfy)
+    a_wb = math.sqrt(Q.weighted("Wb", Gfz))
+    a_wd_y = math.sqrt(Q.weighted("Wd", Gfy))
     n_mv = float(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
 
     ws = {}
@@ -461,7 +497,7 @@ def analyse(
     for stage, clearance in _WORKING_SPACE.items():
         names = [o for o in sp.outputs if o.startswith(stage)]
         cols = [sp.outputs.index(o) for o in names]
-        sig = math.sqrt(float(np.max(Q.full @ sp.P_disp[:, cols])))
+        sig = math.sqrt(float(np.max(Q.full(sp.P_disp[:, cols]))))
         ratio = 3 * sig / p[clearance]
         ws[stage] = float(ratio)
         if ratio > 1:
@@ -497,8 +533,8 @@ def analyse(
         vsth_rigid_peak=vr_p,
         vbth_rigid_peak_hz=br_f,
         vbth_rigid_peak=br_p,
-        rms_seat_z=math.sqrt(Q.plain @ Gz),
-        rms_seat_y=math.sqrt(Q.plain @ Gy),
+        rms_seat_z=math.sqrt(Q.plain(Gz)),
+        rms_seat_y=math.sqrt(Q.plain(Gy)),
         sperling_z=wz_sp,
         sperling_y=wy_sp,
         n_mv=n_mv,
