@@ -433,15 +433,9 @@ def analyse(
     axis_factors: str | None = None,
     n_freq: int = DEFAULT_N_FREQ,
     exposure_boundary: str = "fdp",
-) -> RideMetrics:
-    """Ride-comfort metrics of ``design`` (a Design or a design name/path).
-
-    speed_kmh, track, axis_factors default to the design's [evaluation]
-    settings.  Raises UnstableSystemError above the hunting speed,
-    SpectrumError for an invalid track spectral matrix, ParameterError for bad
-    names or values.  Emits WorkingSpaceWarning (and lists it in ``warnings``)
-    when a 3-sigma suspension deflection exceeds its bump-stop clearance.
-    """
+) -> RideAnalysis:
+    """The metrics of :func:`evaluate` together with the spectra, band values and
+    transmissibility curves behind them (for tables, CSVs and figures)."""
     if not isinstance(design, Design):
         design = load_design(design)
     s = design.settings
