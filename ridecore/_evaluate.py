@@ -42,6 +42,8 @@ __all__ = [
     "analyse",
     "RideAnalysis",
     "ride_spectra",
+    "ride_spectra_batch",
+    "evaluate_rows",
     "frequency_grid",
     "DEFAULT_N_FREQ",
     "PAPER_REPORTED",
@@ -272,6 +274,96 @@ def ride_spectra(
     return RideSpectra(f, outputs, He, B, V, tuple(Sq.adjustments), dict(model.dof_counts))
 
 
+def evaluate_rows(
+    base: Design,
+    names,
+    X,
+    speed_kmh: float | None = None,
+    track: str | None = None,
+    *,
+    axis_factors: str | None = None,
+    n_freq: int = DEFAULT_N_FREQ,
+    exposure_boundary: str = "fdp",
+) -> list:
+    """Evaluate the rows of X (N, D) of non-geometric overrides of ``base`` in one
+    batched pass: one assembly, one stacked eigen-decomposition and batched
+    response products for all rows, then the metrics per row.
+
+    Returns a list of N entries, each a RideMetrics or the RideCoreError that row
+    raised.  Identical, to round-off, to evaluating each row with
+    :func:`evaluate` (tests/test_evaluate.py); rows that fail on their own
+    (invalid value, unstable) are found by falling back to row-by-row evaluation.
+    """
+    from ._model import GEOMETRY_PARAMETERS
+    from ._validation import RideCoreError
+
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    names = tuple(names)
+    designs: list = []
+    for row in X:
+        try:
+            designs.append(base.with_overrides(dict(zip(names, map(float, row))), source="batch override"))
+        except RideCoreError as err:
+            designs.append(err)
+    good = [i for i, d in enumerate(designs) if isinstance(d, Design)]
+    s = base.settings
+    speed = s.speed_kmh if speed_kmh is None else check_positive(speed_kmh, "speed_kmh", "km/h")
+    track_name = s.track if track is None else track
+    factor_set = s.axis_factors if axis_factors is None else axis_factors
+    check_choice(factor_set, "axis_factors", iso2631.AXIS_FACTORS)
+    out: list = list(designs)
+    spectra = None
+    if len(good) > 1 and not set(names) & set(GEOMETRY_PARAMETERS):
+        try:
+            spectra = ride_spectra_batch(
+                base, {n: X[good, j] for j, n in enumerate(names)}, speed, track_name, n_freq=n_freq
+            )
+        except RideCoreError:
+            spectra = None  # some row is unstable: find it row by row below
+    for k, i in enumerate(good):
+        try:
+            if spectra is None:
+                sp = ride_spectra(designs[i], speed, track_name, n_freq=n_freq)
+            else:
+                sp = spectra[k]
+            out[i] = _analyse_spectra(designs[i], sp, speed, track_name, factor_set, n_freq,
+                                      exposure_boundary).metrics
+        except RideCoreError as err:
+            out[i] = err
+    return out
+
+
+def ride_spectra_batch(
+    design: Design,
+    overrides,
+    speed_kmh: float | None = None,
+    track: str | None = None,
+    *,
+    n_freq: int = DEFAULT_N_FREQ,
+) -> list[RideSpectra]:
+    """RideSpectra of B designs that differ from ``design`` in non-geometric
+    parameters ({name: array (B,)}), from one batched model."""
+    s = design.settings
+    speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
+    V = kmh_to_m_s(speed_kmh)
+    model = build_model(design, speed_kmh, overrides=overrides)
+    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
+    f = frequency_grid(*f_key)
+    outputs = _ACC_OUTPUTS + tuple(
+        name for name in model.selectors if name.startswith(tuple(_WORKING_SPACE))
+    )
+    Sq = _input_psd(s.track if track is None else track, f_key, V, tuple(model.wheelset_x_m),
+                    s.lateral_cross, s.vertical_cross, s.gamma_max)
+    He, B = lagged_response(model, f, outputs, Sq)
+    T = He @ B
+    P = np.einsum("...fok,...fok->...fo", T, np.conj(He)).real
+    counts = dict(model.dof_counts)
+    return [
+        RideSpectra(f, outputs, He[b], B, V, tuple(Sq.adjustments), counts, P_disp=P[b])
+        for b in range(He.shape[0])
+    ]
+
+
 @dataclass(frozen=True)
 class RideMetrics:
     """Ride comfort of one design at one speed on one track (SI, Hz at the edges).
@@ -443,9 +535,14 @@ def analyse(
     track_name = s.track if track is None else track
     factor_set = s.axis_factors if axis_factors is None else axis_factors
     check_choice(factor_set, "axis_factors", iso2631.AXIS_FACTORS)
-    factors = dict(iso2631.AXIS_FACTORS[factor_set])
-
     sp = ride_spectra(design, speed_kmh, track_name, n_freq=n_freq)
+    return _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary)
+
+
+def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary):
+    """The metrics of one design from its response spectra."""
+    s = design.settings
+    factors = dict(iso2631.AXIS_FACTORS[factor_set])
     f = sp.f_hz
     f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
     Q = _quadrature(f_key)

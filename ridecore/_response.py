@@ -25,9 +25,9 @@ __all__ = ["lagged_response", "lagged_response_spectra", "lag_factors"]
 
 
 def _per_wheelset(R: np.ndarray, n_w: int) -> np.ndarray:
-    """(2n, n_w*4) input columns ordered (wheelset, rail input) -> (2n*4, n_w)."""
-    two_n = R.shape[0]
-    return np.swapaxes(R.reshape(two_n, n_w, 4), 1, 2).reshape(two_n * 4, n_w)
+    """(..., 2n, n_w*4) input columns ordered (wheelset, rail input) -> (..., 2n*4, n_w)."""
+    lead, two_n = R.shape[:-2], R.shape[-2]
+    return np.swapaxes(R.reshape(lead + (two_n, n_w, 4)), -1, -2).reshape(lead + (two_n * 4, n_w))
 
 
 def lag_factors(inputs) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
@@ -58,11 +58,12 @@ def lagged_response_spectra(model, f_hz, outputs, inputs) -> np.ndarray:
 
 
 def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]:
-    """(H_e (n_freq, n_out, 4), B (n_freq, 4, 4)) with S_yy = H_e B H_e^H.
+    """(H_e (..., n_freq, n_out, 4), B (n_freq, 4, 4)) with S_yy = H_e B H_e^H.
 
     H_e is the displacement response (m/m) to the leading wheelset's four rail
     inputs with every trailing wheelset seeing them delayed; B their one-sided
-    spectral matrix, m^2/Hz.
+    spectral matrix, m^2/Hz.  The model may be batched (leading axes of M, C, K,
+    Kq, Cq): H_e then carries the same leading axes.
     """
     f = np.asarray(f_hz, dtype=float)
     if f.shape != inputs.f_hz.shape or not np.array_equal(f, inputs.f_hz):
@@ -72,29 +73,31 @@ def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarra
     n_w = p.shape[1]
     cols = np.array([[model.inputs.index(n) for n in names] for names in per_w])  # (n_w, 4)
     S = model.output_rows(outputs)
-    Bk = model.Kq[:, cols.ravel()]
-    Bc = model.Cq[:, cols.ravel()]
+    Bk = model.Kq[..., :, cols.ravel()]
+    Bc = model.Cq[..., :, cols.ravel()]
+    batch = model.M.shape[:-2]
+    n_out = S.shape[0]
     # frequency-last layout inside the loop so every product is one contiguous GEMM
-    He = np.zeros((S.shape[0], 4, f.size), dtype=complex)
+    He = np.zeros(batch + (n_out, 4, f.size), dtype=complex)
     pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
     for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([Bk, Bc], -1), S):
         sub = np.ix_(idx, idx)
-        Mb, Cb, Kb = model.M[sub], model.C[sub], model.K[sub]
-        Bkb, Bcb, Sb = Bk[idx], Bc[idx], S[:, idx]
+        Mb, Cb, Kb = model.M[..., sub[0], sub[1]], model.C[..., sub[0], sub[1]], model.K[..., sub[0], sub[1]]
+        Bkb, Bcb, Sb = Bk[..., idx, :], Bc[..., idx, :], S[:, idx]
         factors = modal_factors(Mb, Cb, Kb, Bkb, Bcb, Sb, model.speed_m_s)
         if factors is None:  # ill-conditioned eigenvectors: direct solve of this block
-            Hb = _direct(Mb, Cb, Kb, Bkb, Bcb, Sb, w).reshape(f.size, S.shape[0], n_w, 4)
-            He += np.einsum("fw,fowk->okf", p, Hb, optimize=True)
+            Hb = _direct(Mb, Cb, Kb, Bkb, Bcb, Sb, w).reshape(batch + (f.size, n_out, n_w, 4))
+            He += np.einsum("fw,...fowk->...okf", p, Hb, optimize=True)
             continue
         lam, L, Rk, Rc = factors
-        two_n = lam.size
+        two_n = lam.shape[-1]
         # sum over wheelsets as one GEMM: (2n*4, n_w) @ (n_w, n_freq) -> (2n, 4, n_freq)
-        Reff = (_per_wheelset(Rk, n_w) @ pT).reshape(two_n, 4, f.size)
+        Reff = (_per_wheelset(Rk, n_w) @ pT).reshape(batch + (two_n, 4, f.size))
         if np.any(Bcb):
-            Reff = Reff + (1j * w) * (_per_wheelset(Rc, n_w) @ pT).reshape(two_n, 4, f.size)
-        g = 1.0 / ((1j * w)[None, :] - lam[:, None])  # (2n, n_freq)
-        X = Reff * g[:, None, :]
-        He += (L @ X.reshape(two_n, 4 * f.size)).reshape(L.shape[0], 4, f.size)
+            Reff = Reff + (1j * w) * (_per_wheelset(Rc, n_w) @ pT).reshape(batch + (two_n, 4, f.size))
+        g = 1.0 / ((1j * w) - lam[..., :, None])  # (..., 2n, n_freq)
+        X = (Reff * g[..., :, None, :]).reshape(batch + (two_n, 4 * f.size))
+        # output product as one GEMM per design: (n_out, 2n) @ (2n, 4 * n_freq)
+        He += (L @ X).reshape(batch + (n_out, 4, f.size))
     # public layout: frequency first, matrix axes last (a view, no copy)
-    He = np.moveaxis(He, 2, 0)
-    return He, B
+    return np.moveaxis(He, -1, -3), B

@@ -7,11 +7,19 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ridecore
 from ridecore import iso2631
 from ridecore._assembly import Assembly, Body, Ground, par
-from ridecore._evaluate import WorkingSpaceWarning, _input_psd, frequency_grid, ride_spectra
+from ridecore._evaluate import (
+    WorkingSpaceWarning,
+    _input_psd,
+    evaluate_rows,
+    frequency_grid,
+    ride_spectra,
+)
 from ridecore._frf import frf
 from ridecore._response import lagged_response_spectra
 from ridecore._validation import SpectrumError
@@ -131,3 +139,30 @@ def test_default_grid_meets_the_convergence_target(paper):
         ref = ridecore.evaluate(paper, n_freq=20000)
         m = ridecore.evaluate(paper)
     assert abs(m.a_v / ref.a_v - 1) <= 1e-4
+
+
+@settings(max_examples=5, deadline=None)
+@given(st.lists(st.tuples(st.floats(0.6, 1.5), st.floats(0.6, 1.5), st.floats(0.6, 1.5)),
+                min_size=2, max_size=4))
+def test_batched_rows_equal_one_by_one(paper, factors):
+    """evaluate_rows (one batched model, stacked eig) == evaluate per row."""
+    names = ("k_56_z", "c_45_z", "k_23_y")
+    X = np.array([[paper[n] * f for n, f in zip(names, row)] for row in factors])
+    batched = evaluate_rows(paper, names, X)
+    for row, m in zip(X, batched):
+        one = ridecore.evaluate(paper.with_overrides(dict(zip(names, row))))
+        for key in ("a_wz", "a_wy", "a_v", "vsth_peak", "vbth_peak_hz", "sperling_y", "n_mv"):
+            # 1e-9: same matrices; stacked LAPACK calls and the modal route (cond <= 1e6)
+            # may round differently, observed ~1e-12
+            assert getattr(m, key) == pytest.approx(getattr(one, key), rel=1e-9), key
+        assert m.comfort == one.comfort and m.working_space.keys() == one.working_space.keys()
+
+
+def test_batched_rows_report_invalid_and_unstable_rows(paper):
+    X = np.array([[5.0e5], [-1.0], [2.0e4]])
+    out = evaluate_rows(paper, ["k_56_z"], X)
+    assert isinstance(out[0], ridecore.RideMetrics) and isinstance(out[2], ridecore.RideMetrics)
+    assert isinstance(out[1], ridecore.ParameterError) and "k_56_z" in str(out[1])
+    unstable = evaluate_rows(paper, ["k_56_x"], np.array([[1.0e7], [2.0e5]]), speed_kmh=200)
+    assert isinstance(unstable[0], ridecore.RideMetrics)
+    assert isinstance(unstable[1], ridecore.UnstableSystemError)
