@@ -139,6 +139,15 @@ class EvaluationStore:
 
     def open_for_append(self):
         new = not self.path.exists() or self.path.stat().st_size == 0
+        if not new:
+            # a kill mid-write leaves a partial last line: cut back to the last newline
+            # so that the next record starts on a line of its own
+            with self.path.open("rb+") as raw:
+                data = raw.read()
+                end = data.rfind(b"\n") + 1
+                if end < len(data):
+                    raw.truncate(end)
+            new = end == 0
         fh = self.path.open("a")
         if new:
             fh.write(json.dumps({"hash": self.key, "outputs": list(self.outputs), "n": self.n}) + "\n")

@@ -67,3 +67,10 @@ def test_bad_input_is_one_line_and_exit_2(argv, words, tmp_path, capsys):
 
 def test_unknown_subcommand_exits_2(capsys):
     assert main(["fly"]) == 2
+
+
+def test_help_lists_every_subcommand(capsys):
+    assert main(["--help"]) == 0
+    out = capsys.readouterr().out
+    for name in ("run", "psd", "sensitivity", "sweep", "optimise", "compare", "simulate"):
+        assert name in out

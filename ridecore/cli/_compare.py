@@ -12,7 +12,7 @@ from .._validation import ParameterError, check_positive
 
 NAME = "compare"
 HELP = ("compare designs side by side: ride comfort, transmissibility, carbody modes, "
-        "hunting speed, working space; change against the first design in %")
+        "hunting speed, working space; change against the first design in percent")
 
 FORMATS = ("table", "md", "csv", "json")
 

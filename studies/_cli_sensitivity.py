@@ -1,0 +1,114 @@
+"""``ride sensitivity STUDY|PRESET``: global sensitivity analysis with SALib."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from ridecore._batch import BACKENDS, study_hash
+from ridecore._outputs import new_run_dir
+from ridecore._validation import ParameterError, check_choice
+
+from ._methods import METHODS
+from ._report import format_tables, write_reports
+from ._run import analyse_study, find_run_dir, read_given, recorded_seed, run_study
+from ._study import fresh_seed, load_study, preset_names
+
+NAME = "sensitivity"
+HELP = ("global sensitivity of ride-comfort outputs to design parameters "
+        "(Sobol', Morris, eFAST, RBD-FAST, delta)")
+
+
+def add_arguments(p) -> None:
+    p.add_argument("study", metavar="STUDY|PRESET",
+                   help=f"study TOML or preset ({', '.join(preset_names())})")
+    p.add_argument("--method", choices=tuple(METHODS), default=None,
+                   help="override the study's method")
+    p.add_argument("--n", type=int, default=None, metavar="N",
+                   help="override n (sobol: base rows, power of 2; morris: trajectories; "
+                        "efast: rows per parameter; rbd-fast/delta: rows)")
+    p.add_argument("--second-order", action="store_true", default=None,
+                   help="Sobol' second-order indices too")
+    p.add_argument("--jobs", type=int, default=2, metavar="J", help="workers (default 2)")
+    p.add_argument("--backend", choices=BACKENDS, default=None,
+                   help="loky (default), sequential, or dask (with --scheduler, or a LocalCluster)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="dask.distributed scheduler address, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--seed", type=int, default=None, metavar="S", help="override the seed")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the run in --out (a run folder, or the latest folder of this "
+                        "study under it; default outputs/)")
+    p.add_argument("--given", default=None, metavar="CSV",
+                   help="given-data methods (rbd-fast, delta): analyse an earlier run's "
+                        "results.csv (or its folder) instead of evaluating")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="parent folder of the new run folder (default: outputs/)")
+    p.add_argument("--json", action="store_true", help="print the indices as JSON on stdout")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+
+
+def run(args) -> int:
+    study = load_study(args.study)
+    given, n = None, args.n
+    if args.given is not None:
+        method = args.method or study.method.name
+        if not METHODS[method].given_data:
+            raise ParameterError(
+                f"--given: expected a given-data method (rbd-fast, delta), got {method}"
+            )
+        if args.resume:
+            raise ParameterError("--given: expected no --resume (nothing is evaluated)")
+        # the given rows fix n, whatever the file's method says
+        given = read_given(study, args.given)
+        if args.n is not None:
+            raise ParameterError("--given: expected no --n (the given rows fix it)")
+        n = int(given[0].shape[0])
+    study = study.with_changes(method=args.method, n=n, seed=args.seed,
+                               second_order=args.second_order)
+    backend = args.backend or ("dask" if args.scheduler else "loky")
+    check_choice(backend, "backend", BACKENDS)
+    if args.scheduler and backend != "dask":
+        raise ParameterError(f"--scheduler: expected --backend dask, got --backend {backend}")
+    if args.jobs < 1:
+        raise ParameterError(f"--jobs: expected at least 1 worker, got {args.jobs}")
+
+    if given is not None:
+        result = analyse_study(study, *given)
+        folder = new_run_dir(args.out, "sensitivity", study.label)
+    else:
+        if study.seed is None:
+            seed = recorded_seed(study, args.out) if args.resume else None
+            study = study.with_changes(seed=seed if seed is not None else fresh_seed())
+            if not args.resume:
+                print(f"ride: note: study has no seed; using seed {study.seed}", file=sys.stderr)
+        if args.resume:
+            key = study_hash(study.hash_payload(study.sample()))
+            folder = find_run_dir(study, key, args.out)
+            print(f"ride: resuming {folder}", file=sys.stderr)
+        else:
+            folder = new_run_dir(args.out, "sensitivity", study.label)
+        result = run_study(study, run_dir=folder, n_jobs=args.jobs, backend=backend,
+                           scheduler=args.scheduler, progress=True)
+
+    write_reports(result, folder, figures=not args.no_figures)
+    if args.json:
+        doc = result.to_dict()
+        doc["output_dir"] = str(folder)
+        print(json.dumps(doc, indent=2, default=_jsonable))
+    else:
+        print(format_tables(result))
+        print(f"files: {folder}")
+    for w in result.warnings:
+        print(f"ride: warning: {w}", file=sys.stderr)
+    print(f"ride: {result.summary()}", file=sys.stderr)
+    return 0
+
+
+def _jsonable(o):
+    import numpy as np
+
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o).__name__)

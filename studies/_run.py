@@ -1,0 +1,264 @@
+"""Running a study: sample -> batch evaluation (with a resumable store) -> indices.
+
+A run folder holds ``study.json`` (the resolved study, its seed and hash),
+``evaluations.jsonl`` (``ridecore._batch.EvaluationStore``: every finished row,
+written as it arrives) and the reports.  ``--resume`` finds the folder whose
+recorded hash equals the study's and evaluates only the missing rows; the
+hash covers the base design, the parameters and bounds, the sample, the
+outputs, speed and track, so a changed study never mixes with old rows.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ridecore._batch import BatchResult, EvaluationStore, evaluate_batch, study_hash
+from ridecore._outputs import DEFAULT_OUT
+from ridecore._validation import ParameterError
+
+from ._convergence import Convergence, convergence
+from ._methods import OutputIndices, analyse
+from ._study import Study
+
+__all__ = [
+    "StudyResult",
+    "run_study",
+    "analyse_study",
+    "find_run_dir",
+    "STORE_NAME",
+    "STUDY_RECORD",
+]
+
+STORE_NAME = "evaluations.jsonl"
+STUDY_RECORD = "study.json"
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """X: (n_rows, D) sample, SI; Y: (n_rows, n_out) outputs, NaN where a row
+    failed; errors: per row the failure reason or None; indices: by output;
+    convergence: indices at N/4, N/2, N; batch: the engine's result (timing)."""
+
+    study: Study
+    key: str
+    X: np.ndarray
+    Y: np.ndarray
+    errors: tuple[str | None, ...]
+    indices: dict[str, OutputIndices]
+    convergence: Convergence
+    batch: BatchResult | None
+
+    @property
+    def n_evaluations(self) -> int:
+        return int(self.X.shape[0])
+
+    @property
+    def n_failed(self) -> int:
+        return int(sum(1 for i in range(self.Y.shape[0])
+                       if self.errors[i] is not None or not np.all(np.isfinite(self.Y[i]))))
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        w = [x for o in self.indices.values() for x in o.warnings]
+        return tuple(w) + self.convergence.warnings
+
+    def summary(self) -> str:
+        s = self.batch.summary() if self.batch is not None else (
+            f"{self.n_evaluations} given rows (no evaluation)")
+        if self.n_failed:
+            s += (f"; failed rows: {self.n_failed} of {self.n_evaluations} "
+                  f"({_failure_policy(self.study.method.name)})")
+        return s
+
+    def to_dict(self) -> dict:
+        """The ``--json`` document: indices by output and parameter, with CIs."""
+        d = {
+            "study": self.study.name,
+            "method": self.study.method.name,
+            "index_title": self.study.method.info.title,
+            "conf_level": self.study.method.conf_level,
+            "n": self.study.method.n,
+            "seed": self.study.seed,
+            "hash": self.key,
+            "indices": {o: r.to_dict() for o, r in self.indices.items()},
+            "ranking": {o: [p.parameter for p in r.ranked()] for o, r in self.indices.items()},
+            "convergence": self.convergence.to_dict(),
+            "evaluations": self.n_evaluations,
+            "failed": self.n_failed,
+            "failures": _failure_counts(self.errors, self.Y),
+            "summary": self.summary(),
+            "warnings": list(self.warnings),
+        }
+        if self.study.method.second_order and self.study.method.name == "sobol":
+            d["second_order"] = {o: [p.to_dict() for p in r.second_order]
+                                 for o, r in self.indices.items()}
+        return d
+
+
+def _failure_policy(method: str) -> str:
+    return {
+        "sobol": "Sobol' base blocks holding them dropped",
+        "morris": "Morris trajectories holding them dropped",
+        "efast": "filled by interpolation along the search curve",
+    }.get(method, "rows dropped")
+
+
+def _failure_counts(errors, Y) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for i, e in enumerate(errors):
+        if e is None and np.all(np.isfinite(Y[i])):
+            continue
+        key = (e or "non-finite output").split(":")[0]
+        out[key] = out.get(key, 0) + 1
+    return out
+
+
+def analyse_study(study: Study, X, Y, *, key: str = "", errors: Sequence[str | None] = (),
+                  batch: BatchResult | None = None) -> StudyResult:
+    """Indices and convergence of a study from its sample X and outputs Y."""
+    X = np.asarray(X, dtype=float)
+    Y = np.asarray(Y, dtype=float).reshape(X.shape[0], len(study.outputs))
+    ms, params = study.method, study.parameters
+    final = analyse(ms, params, X, Y, study.outputs, study.seed)
+    conv = convergence(ms, params, X, Y, study.outputs, study.seed, final=final)
+    errs = tuple(errors) if errors else tuple(None for _ in range(X.shape[0]))
+    return StudyResult(study, key, X, Y, errs, final, conv, batch)
+
+
+def run_study(
+    study: Study,
+    *,
+    run_dir: str | Path | None = None,
+    n_jobs: int = 2,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool = True,
+    func: Callable[[np.ndarray], Sequence[float]] | None = None,
+) -> StudyResult:
+    """Sample, evaluate (rows already in ``run_dir``'s store are not
+    recomputed) and analyse ``study``.
+
+    run_dir: folder of the evaluation store (None: no store).  n_jobs,
+    backend, scheduler: see ``ridecore._batch.evaluate_batch``.  func:
+    evaluate ``func(x)`` instead of the ride model (analytic test functions).
+    """
+    X = study.sample()
+    key = study_hash(study.hash_payload(X))
+    store = None
+    if run_dir is not None:
+        run_dir = Path(run_dir)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        _write_record(run_dir, study, key, X.shape[0])
+        path = run_dir / STORE_NAME  # EvaluationStore cuts a partial last line itself
+        store = EvaluationStore(path, key, study.outputs, X.shape[0])
+    batch = evaluate_batch(
+        study.design if func is None else None, study.names, X, study.outputs,
+        speed_kmh=study.speed_kmh, track=study.track, n_jobs=n_jobs, backend=backend,
+        scheduler=scheduler, store=store, progress=progress, func=func,
+    )
+    return analyse_study(study, X, batch.Y, key=key, errors=batch.errors, batch=batch)
+
+
+def _write_record(run_dir: Path, study: Study, key: str, n_rows: int) -> None:
+    rec = run_dir / STUDY_RECORD
+    if rec.exists():
+        try:
+            old = json.loads(rec.read_text())
+        except json.JSONDecodeError:
+            old = {}
+        if old.get("hash") not in (None, key):
+            raise ParameterError(
+                f"run folder {run_dir}: expected study hash {key}, got {old.get('hash')} "
+                f"(the study changed; start a new run without --resume)"
+            )
+    rec.write_text(json.dumps({"hash": key, "rows": n_rows, "label": study.label,
+                               "study": study.to_dict()}, indent=2) + "\n")
+    (run_dir / "study.toml").write_text(study.to_toml())
+
+
+def recorded_seed(study: Study, out: str | Path | None) -> int | None:
+    """Seed of the latest run folder of this study (name and method) under ``out``."""
+    for d in _candidate_dirs(out):
+        rec = _read_record(d)
+        if rec and rec.get("label") == study.label:
+            return rec["study"].get("seed")
+    return None
+
+
+def _read_record(d: Path) -> dict | None:
+    try:
+        return json.loads((d / STUDY_RECORD).read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def _candidate_dirs(out: str | Path | None) -> list[Path]:
+    base = Path(DEFAULT_OUT if out is None else out)
+    if (base / STUDY_RECORD).exists():
+        return [base]
+    if not base.is_dir():
+        return []
+    dirs = [d for d in base.iterdir() if (d / STUDY_RECORD).exists()]
+    return sorted(dirs, key=lambda d: (d / STUDY_RECORD).stat().st_mtime, reverse=True)
+
+
+def find_run_dir(study: Study, key: str, out: str | Path | None) -> Path:
+    """The run folder to resume: ``out`` itself if it is a run folder of this
+    study, else the latest folder under ``out`` (default outputs/) whose recorded
+    hash is ``key``.  ParameterError when there is none."""
+    dirs = _candidate_dirs(out)
+    for d in dirs:
+        rec = _read_record(d)
+        if rec and rec.get("hash") == key:
+            return d
+    base = Path(DEFAULT_OUT if out is None else out)
+    same = [d.name for d in dirs if (_read_record(d) or {}).get("label") == study.label]
+    hint = (f"; folders of {study.label} with other settings: {', '.join(same[:3])}"
+            if same else "")
+    raise ParameterError(
+        f"--resume: expected a run folder of study {study.label} with hash {key} in {base}, "
+        f"got none{hint}"
+    )
+
+
+def read_given(study: Study, path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """X (n, D) and Y (n, n_out) from an earlier run's results CSV (or its
+    folder): columns named after the study's parameters and outputs; empty
+    cells are failed rows (NaN)."""
+    import csv
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "results.csv"
+    if not p.exists():
+        raise ParameterError(f"--given: expected a results CSV or run folder, got {str(path)!r}")
+    with p.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    if len(rows) < 2:
+        raise ParameterError(f"--given {p}: expected a header and rows, got {len(rows)} lines")
+    head = rows[0]
+    cols = []
+    for name in study.names + study.outputs:
+        if name not in head:
+            raise ParameterError(f"--given {p}: expected a column {name!r}, got columns "
+                                 f"{', '.join(head[:8])}{' ...' if len(head) > 8 else ''}")
+        cols.append(head.index(name))
+
+    def num(s: str) -> float:
+        try:
+            return float(s)
+        except ValueError:
+            return math.nan
+
+    A = np.array([[num(r[c]) if c < len(r) else math.nan for c in cols] for r in rows[1:]])
+    d = len(study.names)
+    X, Y = A[:, :d], A[:, d:]
+    if not np.all(np.isfinite(X)):
+        raise ParameterError(f"--given {p}: expected finite parameter values in every row")
+    return X, Y

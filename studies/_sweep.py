@@ -1,0 +1,209 @@
+"""One-at-a-time sweeps: ride comfort against one parameter or against speed.
+
+A parameter sweep evaluates the base design with one parameter (SI) set to
+each value, all else fixed; a speed sweep evaluates the design at each speed
+(km/h).  Speeds above the linear hunting critical speed
+(``ridecore.hunting_speed``) are not evaluated: the linear model is unstable
+there and has no stationary response, so those rows are reported as unstable.
+Rows that fail (unstable, invalid) never stop a sweep; they carry the reason.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ridecore._batch import evaluate_batch
+from ridecore._design import Design, load_design
+from ridecore._evaluate import RideMetrics
+from ridecore._validation import ParameterError, check_name, check_positive
+
+__all__ = ["SweepRow", "SweepResult", "parameter_sweep", "speed_sweep", "sweep_values",
+           "SPEED", "DEFAULT_OUTPUTS"]
+
+#: the pseudo-parameter of a speed sweep
+SPEED = "speed"
+DEFAULT_OUTPUTS = ("a_v", "a_wz", "a_wy")
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    """value: the parameter's value (SI; km/h for speed); outputs: by name
+    (NaN where the row failed); status: "ok", "unstable" or "failed";
+    reason: why it failed ("" when ok)."""
+
+    value: float
+    outputs: Mapping[str, float]
+    status: str
+    reason: str = ""
+
+    def to_dict(self) -> dict:
+        return {"value": self.value,
+                "outputs": {k: (v if math.isfinite(v) else None) for k, v in self.outputs.items()},
+                "status": self.status, "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """parameter (or "speed"), its unit, rows in sweep order; speed_kmh and
+    track of the evaluations (speed sweep: speed_kmh None); hunting_speed_kmh:
+    the critical speed (speed sweep; None if stable over the swept range)."""
+
+    design: str
+    parameter: str
+    unit: str
+    outputs: tuple[str, ...]
+    rows: tuple[SweepRow, ...]
+    speed_kmh: float | None
+    track: str
+    hunting_speed_kmh: float | None = None
+    elapsed_s: float = 0.0
+
+    @property
+    def n_failed(self) -> int:
+        return sum(r.status != "ok" for r in self.rows)
+
+    def summary(self) -> str:
+        s = f"{len(self.rows)} points, {self.n_failed} not evaluable"
+        if self.n_failed:
+            counts: dict[str, int] = {}
+            for r in self.rows:
+                if r.status != "ok":
+                    counts[r.status] = counts.get(r.status, 0) + 1
+            s += " (" + ", ".join(f"{n} {k}" for k, n in counts.items()) + ")"
+        return s + f", {self.elapsed_s:.1f} s"
+
+    def to_dict(self) -> dict:
+        return {"design": self.design, "parameter": self.parameter, "unit": self.unit,
+                "outputs": list(self.outputs), "speed_kmh": self.speed_kmh, "track": self.track,
+                "hunting_speed_kmh": self.hunting_speed_kmh,
+                "rows": [r.to_dict() for r in self.rows], "failed": self.n_failed,
+                "summary": self.summary()}
+
+
+def sweep_values(start: float, stop: float, steps: int, *, log: bool = False) -> np.ndarray:
+    """``steps`` values from start to stop inclusive, evenly (or log-evenly) spaced."""
+    if isinstance(steps, bool) or int(steps) != steps or steps < 1:
+        raise ParameterError(f"--steps: expected an integer >= 1, got {steps!r}")
+    if steps == 1:
+        return np.array([float(start)])
+    if log:
+        if not (start > 0 and stop > 0):
+            raise ParameterError(
+                f"--log: expected positive --from and --to, got {start:g} and {stop:g}"
+            )
+        return np.geomspace(float(start), float(stop), int(steps))
+    return np.linspace(float(start), float(stop), int(steps))
+
+
+def _check_outputs(outputs: Sequence[str]) -> tuple[str, ...]:
+    outputs = tuple(outputs) or DEFAULT_OUTPUTS
+    for o in outputs:
+        check_name(o, RideMetrics.NUMERIC, "output")
+    return outputs
+
+
+def _status(err: str | None) -> tuple[str, str]:
+    if err is None:
+        return "ok", ""
+    return ("unstable" if err.startswith("UnstableSystemError") else "failed"), err
+
+
+def parameter_sweep(
+    design: Design | str,
+    parameter: str,
+    values: Sequence[float],
+    outputs: Sequence[str] = DEFAULT_OUTPUTS,
+    *,
+    speed_kmh: float | None = None,
+    track: str | None = None,
+    n_jobs: int = 2,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool = True,
+) -> SweepResult:
+    """Outputs of ``design`` with ``parameter`` (SI) set to each of ``values``.
+
+    Every value is checked (name, positivity of masses/stiffnesses ...) before
+    anything is evaluated.
+    """
+    design = design if isinstance(design, Design) else load_design(design)
+    check_name(parameter, design.parameters)
+    outputs = _check_outputs(outputs)
+    values = np.asarray(values, dtype=float).ravel()
+    for v in values:
+        design.with_overrides({parameter: float(v)})  # raises ParameterError naming the value
+    batch = evaluate_batch(design, (parameter,), values[:, None], outputs, speed_kmh=speed_kmh,
+                           track=track, n_jobs=n_jobs, backend=backend, scheduler=scheduler,
+                           progress=progress)
+    rows = tuple(
+        SweepRow(float(v), dict(zip(outputs, map(float, batch.Y[i]))), *_status(batch.errors[i]))
+        for i, v in enumerate(values))
+    speed = design.settings.speed_kmh if speed_kmh is None else float(speed_kmh)
+    return SweepResult(design.name, parameter, design.parameters[parameter].unit, outputs, rows,
+                       speed, track or design.settings.track, None, batch.elapsed_s)
+
+
+def _speed_row(design: Design, outputs: tuple[str, ...], track: str | None, x) -> list[float]:
+    """Outputs of ``design`` at speed x[0] km/h (runs in the workers)."""
+    from ridecore._evaluate import WorkingSpaceWarning, evaluate
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WorkingSpaceWarning)
+        m = evaluate(design, speed_kmh=float(x[0]), track=track)
+    return [m.value(o) for o in outputs]
+
+
+def speed_sweep(
+    design: Design | str,
+    speeds_kmh: Sequence[float],
+    outputs: Sequence[str] = DEFAULT_OUTPUTS,
+    *,
+    track: str | None = None,
+    n_jobs: int = 2,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool = True,
+    hunting: bool = True,
+) -> SweepResult:
+    """Outputs of ``design`` at each speed (km/h).
+
+    hunting: find the hunting critical speed first (``hunting_speed`` up to the
+    highest swept speed) and mark faster rows unstable without evaluating them.
+    """
+    import time
+
+    from ridecore._modes import hunting_speed
+
+    design = design if isinstance(design, Design) else load_design(design)
+    outputs = _check_outputs(outputs)
+    speeds = np.asarray(speeds_kmh, dtype=float).ravel()
+    for v in speeds:
+        check_positive(v, "speed_kmh", "km/h")
+    t0 = time.perf_counter()
+    v_crit = None
+    if hunting and speeds.size:
+        v_crit = hunting_speed(design, v_max_kmh=max(float(speeds.max()), 40.0)).speed_kmh
+    above = np.zeros(speeds.size, bool) if v_crit is None else speeds >= v_crit
+    run = np.flatnonzero(~above)
+    func = functools.partial(_speed_row, design, outputs, track)
+    batch = evaluate_batch(None, ("speed_kmh",), speeds[run][:, None], outputs, func=func,
+                           n_jobs=n_jobs, backend=backend, scheduler=scheduler,
+                           progress=progress)
+    rows: list[SweepRow] = []
+    k = 0
+    for i, v in enumerate(speeds):
+        if above[i]:
+            rows.append(SweepRow(float(v), {o: math.nan for o in outputs}, "unstable",
+                                 f"above the hunting critical speed {v_crit:g} km/h"))
+            continue
+        rows.append(SweepRow(float(v), dict(zip(outputs, map(float, batch.Y[k]))),
+                             *_status(batch.errors[k])))
+        k += 1
+    return SweepResult(design.name, SPEED, "km/h", outputs, tuple(rows), None,
+                       track or design.settings.track, v_crit, time.perf_counter() - t0)

@@ -1,0 +1,112 @@
+"""Batch evaluation engine (ridecore._batch): analytic Ishigami through the engine,
+bit-identical results for 1 and 2 workers and on a dask LocalCluster, failures
+recorded without stopping a batch, and the store skipping finished rows."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from SALib.test_functions import Ishigami
+
+from ridecore._batch import EvaluationStore, evaluate_batch, study_hash
+from studies import MethodSettings, ParameterSpec, analyse, generate_sample
+
+#: Ishigami (a = 7, b = 0.1) analytic Sobol' indices, Saltelli et al. (2008) ch. 4
+ISHIGAMI_S1 = (0.3139, 0.4424, 0.0)
+ISHIGAMI_ST = (0.5576, 0.4424, 0.2437)
+REAL_NAMES = ("k_23_z", "c_23_z", "k_56_y")
+
+
+def ishigami(x):
+    """One row x (3,) -> [y]."""
+    return Ishigami.evaluate(np.asarray(x, dtype=float)[None, :])
+
+
+def _real_sample(paper, n=6, seed=3):
+    rng = np.random.default_rng(seed)
+    nominal = np.array([paper[p] for p in REAL_NAMES])
+    return nominal * rng.uniform(0.8, 1.2, size=(n, len(REAL_NAMES)))
+
+
+def test_ishigami_sobol_indices_within_bootstrap_ci():
+    params = [ParameterSpec(f"x{i}", -np.pi, np.pi) for i in (1, 2, 3)]
+    ms = MethodSettings(name="sobol", n=1024, num_resamples=300)
+    X = generate_sample(ms, params, seed=11)
+    batch = evaluate_batch(None, [p.name for p in params], X, ["y"], func=ishigami,
+                           backend="sequential", progress=False)
+    assert batch.ok.all() and batch.n_computed == X.shape[0]
+    # the engine is only a loop here: its Y must be the vectorised function's
+    np.testing.assert_array_equal(batch.Y[:, 0], Ishigami.evaluate(X))
+    r = analyse(ms, params, X, batch.Y, ["y"], seed=11)["y"]
+    for j, p in enumerate(params):
+        for key, exact in (("S1", ISHIGAMI_S1[j]), ("ST", ISHIGAMI_ST[j])):
+            v, c = r.get(p.name).value(key), r.get(p.name).conf(key)
+            # inside the 95 % bootstrap CI, widened by 0.02 because a 95 % CI misses
+            # the truth for 1 in 20 estimates (6 estimates here)
+            assert abs(v - exact) <= c + 0.02, (p.name, key, v, c, exact)
+            # and the CI is informative: N=1024 gives half-widths ~0.03-0.08
+            assert c < 0.12
+    assert [q.parameter for q in r.ranked()] == ["x1", "x2", "x3"]  # ST order 0.56 > 0.44 > 0.24
+
+
+def test_ishigami_second_order():
+    params = [ParameterSpec(f"x{i}", -np.pi, np.pi) for i in (1, 2, 3)]
+    ms = MethodSettings(name="sobol", n=1024, second_order=True, num_resamples=300)
+    X = generate_sample(ms, params, seed=12)
+    assert X.shape == (1024 * 8, 3)  # N (2 D + 2) rows
+    r = analyse(ms, params, X, Ishigami.evaluate(X)[:, None], ["y"], seed=12)["y"]
+    s2 = {(q.first, q.second): q for q in r.second_order}
+    # only x1-x3 interact (b x3^4 sin x1): S13 = 0.2437, S12 = S23 = 0; CI + 0.02 as above
+    for pair, exact in ((("x1", "x3"), 0.2437), (("x1", "x2"), 0.0), (("x2", "x3"), 0.0)):
+        assert abs(s2[pair].value - exact) <= s2[pair].conf + 0.02, (pair, s2[pair])
+
+
+def test_one_and_two_workers_bit_identical_on_real_model(paper):
+    X = _real_sample(paper)
+    outs = ("a_v", "a_wz", "vsth_peak")
+    one = evaluate_batch(paper, REAL_NAMES, X, outs, n_jobs=1, backend="loky", progress=False)
+    two = evaluate_batch(paper, REAL_NAMES, X, outs, n_jobs=2, backend="loky", chunk_size=1,
+                         progress=False)
+    assert one.ok.all()
+    assert np.array_equal(one.Y, two.Y)  # bit-identical: one BLAS thread per worker
+    # rows in input order: row 0 is the design with row 0's overrides
+    from ridecore import evaluate
+
+    m = evaluate(paper.with_overrides(dict(zip(REAL_NAMES, X[0]))))
+    assert one.Y[0, 0] == m.a_v
+
+
+@pytest.mark.slow
+def test_dask_local_cluster_matches_loky(paper):
+    pytest.importorskip("dask.distributed")
+    X = _real_sample(paper, n=4, seed=5)
+    loky = evaluate_batch(paper, REAL_NAMES, X, ("a_v", "a_wy"), n_jobs=2, progress=False)
+    dask = evaluate_batch(paper, REAL_NAMES, X, ("a_v", "a_wy"), n_jobs=2, backend="dask",
+                          progress=False)
+    assert np.array_equal(loky.Y, dask.Y)
+
+
+def test_failed_rows_recorded_and_batch_continues(paper):
+    X = np.array([[25.5e3], [-1.0], [30e3]])  # row 1: a negative stiffness
+    b = evaluate_batch(paper, ("k_23_z",), X, ("a_v",), backend="sequential", progress=False)
+    assert b.ok.tolist() == [True, False, True]
+    assert np.isnan(b.Y[1, 0]) and np.isfinite(b.Y[[0, 2], 0]).all()
+    assert "k_23_z" in b.errors[1] and "positive" in b.errors[1]
+    assert "1 failed" in b.summary()
+
+
+def test_store_skips_finished_rows(tmp_path):
+    X = np.linspace(-1, 1, 12).reshape(4, 3)
+    names = ("x1", "x2", "x3")
+    key = study_hash({"X": X, "f": "ishigami"})
+    store = EvaluationStore(tmp_path / "ev.jsonl", key, ["y"], 4)
+    first = evaluate_batch(None, names, X[:2].copy(), ["y"], func=ishigami, store=store,
+                           backend="sequential", progress=False)
+    assert first.n_computed == 2
+    full = evaluate_batch(None, names, X, ["y"], func=ishigami, store=store,
+                          backend="sequential", progress=False)
+    assert full.n_computed == 2  # rows 0 and 1 came from the store
+    np.testing.assert_array_equal(full.Y[:, 0], Ishigami.evaluate(X))
+    other = EvaluationStore(tmp_path / "ev.jsonl", "0" * 16, ["y"], 4)
+    with pytest.raises(Exception, match="study hash"):
+        other.load()
