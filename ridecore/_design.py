@@ -54,6 +54,9 @@ DESIGN_DIR = Path(__file__).parent / "designs"
 #: paper's 54-DoF count); per-wheelset = one element under each wheelset.
 TRACK_ELEMENT_CHOICES = ("none", "paper", "per-wheelset")
 CROSS_CHOICES = ("as-given", "coherence-limit", "swap", "uncorrelated")
+#: how the bump-stop clearances d_45_z, d_56_z are read: from the static
+#: equilibrium, or from the spring's free length (the static deflection uses part)
+BUMP_STOP_REFERENCES = ("equilibrium", "free-length")
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,8 @@ class EvaluationSettings:
     axis_factors: name of the ISO 2631-1 axis-factor set for a_v.
     f_min_hz, f_max_hz: frequency range of the comfort metrics, Hz.
     track_elements: "none", "paper" or "per-wheelset".
+    bump_stop_reference: "free-length" (clearance d minus the static deflection)
+    or "equilibrium" (clearance d from the static position).
     sources: where each setting comes from.
     """
 
@@ -90,6 +95,7 @@ class EvaluationSettings:
     f_min_hz: float
     f_max_hz: float
     track_elements: str
+    bump_stop_reference: str
     sources: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -102,6 +108,7 @@ class EvaluationSettings:
                 f"[{self.f_min_hz:g}, {self.f_max_hz:g}] Hz"
             )
         check_choice(self.track_elements, "track_elements", TRACK_ELEMENT_CHOICES)
+        check_choice(self.bump_stop_reference, "bump_stop_reference", BUMP_STOP_REFERENCES)
         check_choice(self.lateral_cross, "lateral_cross", CROSS_CHOICES)
         check_choice(self.vertical_cross, "vertical_cross", CROSS_CHOICES)
         check_positive(self.gamma_max, "gamma_max", "1")

@@ -32,6 +32,7 @@ from ._design import Design, load_design
 from ._frf import frf
 from ._model import build_human_model, build_model, kmh_to_m_s
 from ._response import lagged_response
+from ._static import static_elongations
 from ._validation import ParameterError, check_choice, check_positive
 from .track import input_spectral_matrix
 
@@ -213,6 +214,8 @@ class RideSpectra:
     adjustments: tuple[str, ...]
     dof_counts: Mapping[str, int]
     P_disp: np.ndarray = field(default=None, repr=False)  # (n_freq, n_out) displacement PSDs
+    #: static elongation under gravity of each working-space element, m (< 0: compressed)
+    static_elongation: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self):
         if self.P_disp is None:
@@ -271,7 +274,10 @@ def ride_spectra(
         s.gamma_max,
     )
     He, B = lagged_response(model, f, outputs, Sq)
-    return RideSpectra(f, outputs, He, B, V, tuple(Sq.adjustments), dict(model.dof_counts))
+    ws = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
+    static = dict(zip(ws, map(float, static_elongations(model, ws))))
+    return RideSpectra(f, outputs, He, B, V, tuple(Sq.adjustments), dict(model.dof_counts),
+                       static_elongation=static)
 
 
 def evaluate_rows(
@@ -358,8 +364,11 @@ def ride_spectra_batch(
     T = He @ B
     P = np.einsum("...fok,...fok->...fo", T, np.conj(He)).real
     counts = dict(model.dof_counts)
+    ws = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
+    static = static_elongations(model, ws)  # (B, n_el)
     return [
-        RideSpectra(f, outputs, He[b], B, V, tuple(Sq.adjustments), counts, P_disp=P[b])
+        RideSpectra(f, outputs, He[b], B, V, tuple(Sq.adjustments), counts, P_disp=P[b],
+                    static_elongation=dict(zip(ws, map(float, static[b]))))
         for b in range(He.shape[0])
     ]
 
@@ -450,6 +459,29 @@ class RideMetrics:
             return float(self.working_space[name.split(".", 1)[1]])
         check_choice(name, "metric", self.NUMERIC + tuple(f"working_space.{k}" for k in _WORKING_SPACE))
         return float(getattr(self, name))
+
+
+def _stop_travel(design: Design, static: Mapping[str, float], outputs) -> dict[str, float]:
+    """Compression travel (m) from the static position to the bump stop of every
+    working-space element: d, less the static deflection when the clearance is
+    read from the free length (paper Table 3).  Raises ParameterError when a stop
+    is already engaged at rest."""
+    names = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
+    p = design.values()
+    if design.settings.bump_stop_reference == "equilibrium":
+        return {o: p[_WORKING_SPACE[o.rsplit("_", 2)[0]]] for o in names}
+    out = {}
+    for o in names:
+        e0 = static[o]
+        clearance = _WORKING_SPACE[o.rsplit("_", 2)[0]]
+        c = p[clearance] + min(e0, 0.0)  # compression (e0 < 0) uses part of the clearance
+        if c <= 0:
+            raise ParameterError(
+                f"{clearance}: expected a bump-stop clearance larger than the static deflection "
+                f"{-e0 * 1e3:.1f} mm of {o}, got {p[clearance] * 1e3:.1f} mm (the stop is engaged at rest)"
+            )
+        out[o] = c
+    return out
 
 
 def _peak(f, mag, lo, hi) -> tuple[float, float]:
@@ -584,18 +616,21 @@ def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, expo
 
     ws = {}
     notes = []
-    p = design.values()
+    travel = _stop_travel(design, sp.static_elongation, sp.outputs)
     for stage, clearance in _WORKING_SPACE.items():
         names = [o for o in sp.outputs if o.startswith(stage)]
         cols = [sp.outputs.index(o) for o in names]
-        sig = math.sqrt(float(np.max(Q.full(sp.P_disp[:, cols]))))
-        ratio = 3 * sig / p[clearance]
-        ws[stage] = float(ratio)
+        sig = np.sqrt(Q.full(sp.P_disp[:, cols]))  # (n_elements,)
+        c = np.array([travel[o] for o in names])
+        k = int(np.argmax(3 * sig / c))
+        ratio = float(3 * sig[k] / c[k])
+        ws[stage] = ratio
         if ratio > 1:
             msg = (
-                f"{stage} spring: 3-sigma deflection {3 * sig * 1e3:.1f} mm exceeds the bump-stop "
-                f"clearance {clearance} = {p[clearance] * 1e3:.1f} mm: the stops will be hit and "
-                "the linear result is not valid"
+                f"{stage} spring: 3-sigma deflection {3 * sig[k] * 1e3:.1f} mm exceeds the "
+                f"{c[k] * 1e3:.1f} mm travel to the bump stop ({clearance} = "
+                f"{design[clearance] * 1e3:.1f} mm from the {s.bump_stop_reference.replace('-', ' ')}): the stops "
+                "will be hit and the linear result is not valid"
             )
             notes.append(msg)
             warnings.warn(msg, WorkingSpaceWarning, stacklevel=2)

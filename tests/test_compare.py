@@ -211,6 +211,8 @@ def test_library_checks_its_inputs(paper):
 def test_shipped_soft_primary_differs_from_paper_only_in_k_56_z(paper, soft):
     assert soft.base == "paper"
     assert math.isclose(soft["k_56_z"], 0.7 * paper["k_56_z"], rel_tol=1e-12)  # -30 %, to round-off
-    others = {k: v for k, v in soft.values().items() if k != "k_56_z"}
-    assert others == {k: v for k, v in paper.values().items() if k != "k_56_z"}
+    # the stop moves with the larger static deflection (free-length clearance reading)
+    changed = {"k_56_z", "d_56_z"}
+    others = {k: v for k, v in soft.values().items() if k not in changed}
+    assert others == {k: v for k, v in paper.values().items() if k not in changed}
     assert soft.parameters["k_56_z"].source.startswith("assumption: demo variant")

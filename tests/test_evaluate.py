@@ -115,14 +115,36 @@ def test_invalid_lateral_cross_is_refused(paper):
 
 
 def test_bump_stop_warning_when_3_sigma_exceeds_the_clearance(paper):
-    base = ridecore.evaluate(paper)
-    # the ratio is 3 sigma / clearance: shrinking the clearance scales it exactly
+    eq = paper.with_settings(bump_stop_reference="equilibrium")
+    base = ridecore.evaluate(eq)
+    # read from equilibrium the ratio is 3 sigma / d: shrinking d scales it exactly
     ratio = base.working_space["primary_z"]
-    tight = paper.with_overrides({"d_56_z": paper["d_56_z"] * ratio / 1.5})
+    tight = eq.with_overrides({"d_56_z": paper["d_56_z"] * ratio / 1.5})
     with pytest.warns(WorkingSpaceWarning, match="primary_z"):
         m = ridecore.evaluate(tight)
     assert m.working_space["primary_z"] == pytest.approx(1.5, rel=1e-9)  # same sigma, new clearance
-    assert any("bump-stop" in w for w in m.warnings)
+    assert any("bump-stop" in w or "bump stop" in w for w in m.warnings)
+
+
+def test_free_length_reading_subtracts_the_static_deflection(paper):
+    """Paper design: Table 3 read from the free length, travel = d - static deflection."""
+    fl = ridecore.evaluate(paper)
+    eq = ridecore.evaluate(paper.with_settings(bump_stop_reference="equilibrium"))
+    sp = ride_spectra(paper)
+    e0 = [v for k, v in sp.static_elongation.items() if k.startswith("primary_z")]
+    # the static deflection is the weight over the primary springs / their stiffness:
+    # ~92 mm (load 48.9 kN per axle box / 529 kN/m); 1 mm covers the front/rear split
+    assert all(v == pytest.approx(-0.0924, abs=1e-3) for v in e0)
+    # the same sigmas over shorter travels d - |e0|: the ratio grows by d/(d - |e0|),
+    # between the elements' extremes (the worst element may change with the reading)
+    d = paper["d_56_z"]
+    growth = fl.working_space["primary_z"] / eq.working_space["primary_z"]
+    assert d / (d + max(e0)) <= growth <= d / (d + min(e0))
+
+
+def test_stop_engaged_at_rest_is_an_error(paper):
+    with pytest.raises(ridecore.ParameterError, match="d_56_z.*engaged at rest"):
+        ridecore.evaluate(paper.with_overrides({"k_56_z": 3.0e5}))
 
 
 def test_grid_covers_bands_whose_nominal_is_below_the_exact_centre():
@@ -146,7 +168,7 @@ def test_default_grid_meets_the_convergence_target(paper):
                 min_size=2, max_size=4))
 def test_batched_rows_equal_one_by_one(paper, factors):
     """evaluate_rows (one batched model, stacked eig) == evaluate per row."""
-    names = ("k_56_z", "c_45_z", "k_23_y")
+    names = ("c_56_z", "c_45_z", "k_23_y")
     X = np.array([[paper[n] * f for n, f in zip(names, row)] for row in factors])
     batched = evaluate_rows(paper, names, X)
     for row, m in zip(X, batched):
@@ -159,7 +181,7 @@ def test_batched_rows_equal_one_by_one(paper, factors):
 
 
 def test_batched_rows_report_invalid_and_unstable_rows(paper):
-    X = np.array([[5.0e5], [-1.0], [2.0e4]])
+    X = np.array([[5.0e5], [-1.0], [6.0e5]])
     out = evaluate_rows(paper, ["k_56_z"], X)
     assert isinstance(out[0], ridecore.RideMetrics) and isinstance(out[2], ridecore.RideMetrics)
     assert isinstance(out[1], ridecore.ParameterError) and "k_56_z" in str(out[1])

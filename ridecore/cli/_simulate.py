@@ -1,0 +1,243 @@
+"""``ride simulate [DESIGN]``: time-domain cross-check and the bump-stop suspension.
+
+Simulates the design on a seeded track realisation (:mod:`ridecore.timedomain`),
+weights the seat accelerations with digital ISO 2631-1 filters and prints the
+time-domain a_wz, a_wy, a_v beside the frequency-domain ones of
+:func:`ridecore.evaluate`, with the tolerance of the linear agreement (3 sigma
+of the record's predicted statistical error + the discretisation bound).  With
+``--nonlinear`` the Table 3 bump stops act (piecewise-linear springs) and the
+table adds the change of a_v against the linear simulation on the same track.
+Writes comparison.json, signals.csv (the first --csv-s seconds), stops.csv,
+seat_psd.png (Welch of the simulated seat accelerations against
+``ride_spectra(...).psd_acc``) and time_history.png into a new run folder.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import numpy as np
+
+from .._batch import Progress
+from .._design import load_design
+from .._evaluate import ride_spectra
+from .._outputs import new_run_dir, write_csv, write_json
+from .._validation import check_choice, check_nonnegative, check_positive
+from ..timedomain._filters import digital_weighting
+from ..timedomain._metrics import DEFAULT_RECORD_S, compare_routes, welch_psd
+from ..timedomain._piecewise import REFERENCES, STAGES
+from ..timedomain._realisation import AMPLITUDES, DEFAULT_FS_HZ
+
+NAME = "simulate"
+HELP = ("time-domain simulation on a seeded track realisation: a_wz, a_wy, a_v against the "
+        "frequency domain, and the piecewise-linear bump-stop suspension (--nonlinear)")
+
+#: seconds of signal written to signals.csv by default (the full record is ~600k rows)
+DEFAULT_CSV_S = 60.0
+#: seconds shown in time_history.png
+PLOT_S = 20.0
+
+
+def add_arguments(p) -> None:
+    p.add_argument("design", nargs="?", default="paper",
+                   help="shipped design name, design TOML or optimisation folder (default: paper)")
+    p.add_argument("--speed", type=float, default=None, metavar="KMH",
+                   help="speed in km/h (default: the design's)")
+    p.add_argument("--track", default=None, metavar="NAME",
+                   help="track spectrum (default: the design's), e.g. paper, fra4, ore-high")
+    p.add_argument("--length", type=float, default=None, metavar="M",
+                   help=f"track length of the record in m (default: {DEFAULT_RECORD_S:g} s at the "
+                        "speed, which keeps the linear agreement within 5 %%)")
+    p.add_argument("--seed", type=int, default=None, metavar="S",
+                   help="seed of the track realisation (default: drawn and recorded in the JSON)")
+    p.add_argument("--nonlinear", action="store_true",
+                   help="simulate the Table 3 bump stops (piecewise-linear springs)")
+    p.add_argument("--reference", default=None, metavar="|".join(REFERENCES),
+                   help="bump-stop clearance measured from the spring's free length or from the "
+                        "static equilibrium (default: the design's bump_stop_reference)")
+    p.add_argument("--amplitudes", default="random-phase", metavar="|".join(AMPLITUDES),
+                   help="realisation amplitudes: random-phase (default; small statistical error) "
+                        "or gaussian (scatters like a measured record)")
+    p.add_argument("--fs", type=float, default=DEFAULT_FS_HZ, metavar="HZ",
+                   help=f"sample rate in Hz (default {DEFAULT_FS_HZ:g})")
+    p.add_argument("--csv-s", type=float, default=DEFAULT_CSV_S, metavar="S",
+                   help=f"seconds of signal in signals.csv (default {DEFAULT_CSV_S:g}; 0: all)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="parent folder of the new run folder (default: outputs/)")
+    p.add_argument("--json", action="store_true", help="print the comparison as JSON on stdout")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+
+
+def run(args) -> int:
+    if args.reference is not None:
+        check_choice(args.reference, "--reference", REFERENCES)
+    check_choice(args.amplitudes, "--amplitudes", AMPLITUDES)
+    check_positive(args.fs, "--fs", "Hz")
+    check_nonnegative(args.csv_s, "--csv-s", "s")
+    if args.length is not None:
+        check_positive(args.length, "--length", "m")
+    design = load_design(args.design)
+    speed = design.settings.speed_kmh if args.speed is None else check_positive(
+        args.speed, "--speed", "km/h")
+    if args.seed is None:
+        # no seed given: draw one from OS entropy and record it, so the run can be repeated
+        seed = int(np.random.SeedSequence().generate_state(1)[0])
+    else:
+        seed = int(check_nonnegative(args.seed, "--seed", "1"))
+    length = args.length if args.length is not None else DEFAULT_RECORD_S * speed / 3.6
+    n_total = int(round(length / (speed / 3.6) * args.fs)) * (2 if args.nonlinear else 1)
+    print(f"ride simulate: {design.name} at {speed:g} km/h, {length / 1000:.2f} km "
+          f"({length / (speed / 3.6):.0f} s at {args.fs:g} Hz), seed {seed}"
+          f"{', bump stops' if args.nonlinear else ''}", file=sys.stderr)
+    bar = Progress(n_total, "samples")
+    cmp = compare_routes(design, speed, args.track, length_m=length, seed=seed,
+                         nonlinear=args.nonlinear, reference=args.reference, fs_hz=args.fs,
+                         amplitudes=args.amplitudes, progress=lambda n: bar.update(int(n)))
+
+    out = new_run_dir(args.out, "simulate", design.name)
+    res = cmp.to_dict()
+    res["output_dir"] = str(out)
+    write_json(out / "comparison.json", res)
+    _write_signals(out / "signals.csv", cmp, args.csv_s)
+    write_csv(
+        out / "stops.csv",
+        ["element", "stage", "clearance_m", "n_hits", "engaged_s", "engaged_fraction",
+         "max_penetration_m", "max_force_N", "hits_per_km"],
+        ([h.element, h.stage, h.clearance_m, h.n_hits, h.engaged_s, h.engaged_fraction,
+          h.max_penetration_m, h.max_force_N, h.hits_per_km] for h in cmp.stops.hits),
+    )
+    if not args.no_figures:
+        title = (f"{design.name}, {speed:g} km/h, track {cmp.track}, {cmp.record_s:.0f} s, "
+                 f"seed {seed}{', bump stops' if args.nonlinear else ''}")
+        _psd_figure(out / "seat_psd.png", design, speed, cmp, title)
+        _history_figure(out / "time_history.png", cmp, title)
+    if args.json:
+        print(json.dumps(res, indent=2, default=str))
+    else:
+        _print_table(cmp, design, out)
+    for w in cmp.frequency_domain.warnings:
+        print(f"ride: warning: {w}", file=sys.stderr)
+    return 0
+
+
+def _write_signals(path, cmp, csv_s: float) -> None:
+    r = cmp.response
+    n = r.n_samples if csv_s == 0 else min(r.n_samples, int(round(csv_s * r.fs_hz)))
+    wz = digital_weighting("Wk", r.fs_hz).apply(r.signal("seat_z"))
+    wy = digital_weighting("Wd", r.fs_hz).apply(r.signal("seat_y"))
+    units = {"acceleration": "m_s2", "displacement": "m"}
+    head = ["t_s"] + [f"{o}_{units[k]}" for o, k in zip(r.outputs, r.kinds, strict=True)]
+    head += ["seat_z_Wk_m_s2", "seat_y_Wd_m_s2"]
+    cols = np.column_stack([r.t_s[:n], r.y[:n], wz[:n], wy[:n]])
+    write_csv(path, head, ([f"{v:.6g}" for v in row] for row in cols))
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _psd_figure(path, design, speed, cmp, title) -> None:
+    """Seat PSD from both routes on one plot per axis: Welch of the simulated
+    acceleration against ride_spectra(...).psd_acc."""
+    plt = _plt()
+    sp = ride_spectra(design, speed, cmp.track)
+    lo, hi = cmp.time_domain.f_lo_hz, cmp.time_domain.f_hi_hz
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    for ax, name, label in zip(axes, ("seat_z", "seat_y"), ("vertical", "lateral"), strict=True):
+        f, p = welch_psd(cmp.response, name)
+        sel = (f >= lo) & (f <= hi)
+        ax.loglog(f[sel], p[sel], lw=0.8, color="0.45",
+                  label=f"time domain (Welch, {cmp.time_domain.welch_segment_s:g} s segments)")
+        fsel = (sp.f_hz >= lo) & (sp.f_hz <= hi)
+        ax.loglog(sp.f_hz[fsel], sp.psd_acc(name)[fsel], color="C3",
+                  label="frequency domain (ride_spectra)")
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel("acceleration PSD ((m/s²)²/Hz)")
+        ax.set_title(f"{label} seat acceleration PSD")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _history_figure(path, cmp, title) -> None:
+    """Seat accelerations and the suspension deflections against the stop clearances."""
+    plt = _plt()
+    r = cmp.response
+    n = min(r.n_samples, int(PLOT_S * r.fs_hz))
+    t = r.t_s[:n]
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True, constrained_layout=True)
+    for name in ("seat_z", "seat_y"):
+        axes[0].plot(t, r.signal(name)[:n], lw=0.6, label=name)
+    axes[0].set_ylabel("seat acceleration (m/s²)")
+    axes[0].legend(fontsize=8)
+    for ax, stage in zip(axes[1:], ("primary_z", "bolster_z"), strict=True):
+        hits = [h for h in cmp.stops.hits if h.stage == stage]
+        for h in hits:
+            ax.plot(t, 1e3 * r.signal(h.element)[:n], lw=0.5)
+        if hits:
+            ax.axhline(-1e3 * hits[0].clearance_m, color="C3", ls="--",
+                       label=f"bump stop ({cmp.reference})")
+        ax.set_ylabel(f"{stage} elongation (mm)")
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel("time (s)")
+    fig.suptitle(title, fontsize=9)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _print_table(cmp, design, out) -> None:
+    td, tl, fd = cmp.time_domain, cmp.time_domain_linear, cmp.frequency_domain
+    print(f"design {cmp.design}: {cmp.speed_kmh:g} km/h, track {cmp.track}, record "
+          f"{cmp.record_s:.0f} s ({cmp.length_m / 1000:.2f} km) at {cmp.fs_hz:g} Hz, seed "
+          f"{cmp.seed}, {cmp.amplitudes} amplitudes")
+    k = ", ".join(f"k_{a}={v:g}" for a, v in sorted(td.axis_factors.items()))
+    rows = [("a_wz (Wk, seat)", "a_wz"), ("a_wy (Wd, seat)", "a_wy"), (f"a_v ({k})", "a_v")]
+    head = f"  {'metric (m/s^2)':30s} {'time domain':>12s}"
+    if cmp.nonlinear:
+        head += f" {'+ bump stops':>12s} {'change':>8s}"
+    head += f" {'freq. domain':>12s} {'diff':>8s} {'3 sigma':>8s}"
+    print(f"\nride comfort, {td.f_lo_hz:.3g}-{td.f_hi_hz:.3g} Hz:")
+    print(head)
+    for label, m in rows:
+        line = f"  {label:30s} {getattr(tl, m):12.4f}"
+        if cmp.nonlinear:
+            line += (f" {getattr(td, m):12.4f} "
+                     f"{100 * (getattr(td, m) / getattr(tl, m) - 1):+7.2f}%")
+        line += (f" {getattr(fd, m):12.4f} {100 * cmp.relative_difference(m):+7.2f}%"
+                 f" {300 * getattr(cmp.sigma, m):7.2f}%")
+        print(line)
+    print(f"  {'VSTH peak (Hz / magnitude)':30s} {tl.vsth_peak_hz:6.2f} / {tl.vsth_peak:.3f}"
+          f"   frequency domain {fd.vsth_peak_hz:.2f} / {fd.vsth_peak:.3f}")
+    print(f"  {'VBTH peak (Hz / magnitude)':30s} {tl.vbth_peak_hz:6.2f} / {tl.vbth_peak:.3f}"
+          f"   frequency domain {fd.vbth_peak_hz:.2f} / {fd.vbth_peak:.3f}")
+    print(f"  a_w without the {td.f_lo_hz:.2g}-{td.f_hi_hz:.3g} Hz limit (ISO band-limiting only): "
+          f"a_wz {tl.a_wz_full:.4f}, a_wy {tl.a_wy_full:.4f}")
+    verdict = "agree" if cmp.agrees() else "DO NOT agree"
+    print(f"  linear routes {verdict} within {100 * cmp.tolerance:.2f} % (3 sigma statistical "
+          f"+ discretisation)")
+    rep = cmp.stops
+    kind = "hits" if rep.applied else "excursions past the clearance (linear run)"
+    print(f"\nbump stops ({rep.reference} clearance): {rep.total_hits} {kind} in "
+          f"{rep.length_m / 1000:.2f} km")
+    for stage in ("primary_z", "bolster_z"):
+        hs = [h for h in rep.hits if h.stage == stage]
+        if not hs:
+            continue
+        worst = max(hs, key=lambda h: h.max_penetration_m)
+        # frequency-domain 3 sigma deflection against this run's clearance c
+        three_sigma = fd.working_space.get(stage, float("nan")) * design[STAGES[stage].clearance]
+        print(f"  {stage:10s} clearance {1e3 * hs[0].clearance_m:6.1f} mm: "
+              f"{sum(h.n_hits for h in hs):5d} {'hits' if rep.applied else 'excursions'}"
+              f" on {sum(1 for h in hs if h.n_hits)}/{len(hs)} elements"
+              + (f", deepest {1e3 * worst.max_penetration_m:.1f} mm at {worst.element}"
+                 if worst.n_hits else "")
+              + f"; frequency-domain 3 sigma/c = {three_sigma / hs[0].clearance_m:.2f}")
+    print(f"\nwritten: {out}/ (comparison.json, signals.csv, stops.csv, *.png)")

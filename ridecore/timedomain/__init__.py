@@ -1,0 +1,82 @@
+"""Time-domain verification of the frequency-domain chain (docs/TIMEDOMAIN.md).
+
+- realisations: :func:`track_realisation`, :func:`realisation_for` -> :class:`TrackRealisation`
+- simulation: :func:`simulate` -> :class:`TimeResponse` (exact first-order-hold steps,
+  modal or dense), :func:`state_space`, :func:`foh_discretise`
+- ISO 2631-1 digital weightings: :func:`digital_weighting` -> :class:`DigitalWeighting`
+- bump stops (paper Table 3): :func:`bump_stops`, :class:`BumpStop`, :class:`StopReport`,
+  :func:`exceedance_report`, :func:`static_elongations`
+- metrics and the two-route check: :func:`time_domain_metrics`, :func:`statistical_error`,
+  :func:`compare_routes` -> :class:`RouteComparison`, :func:`welch_psd`
+"""
+
+from ._filters import DigitalWeighting, digital_weighting
+from ._metrics import (
+    DEFAULT_RECORD_S,
+    DISCRETISATION_REL,
+    RouteComparison,
+    StatisticalError,
+    TimeDomainMetrics,
+    compare_routes,
+    metric_band_hz,
+    statistical_error,
+    time_domain_metrics,
+    welch_psd,
+)
+from ._piecewise import (
+    BumpStop,
+    StopHits,
+    StopReport,
+    bump_stops,
+    exceedance_report,
+    static_elongations,
+)
+from ._realisation import (
+    AMPLITUDES,
+    DEFAULT_FS_HZ,
+    TrackRealisation,
+    realisation_for,
+    track_realisation,
+)
+from ._simulate import (
+    DEFAULT_ACCELERATIONS,
+    StateSpace,
+    TimeResponse,
+    foh_discretise,
+    simulate,
+    state_space,
+    working_space_elements,
+)
+
+__all__ = [
+    "DEFAULT_RECORD_S",
+    "DISCRETISATION_REL",
+    "RouteComparison",
+    "StatisticalError",
+    "TimeDomainMetrics",
+    "compare_routes",
+    "metric_band_hz",
+    "statistical_error",
+    "time_domain_metrics",
+    "welch_psd",
+    "DigitalWeighting",
+    "digital_weighting",
+    "BumpStop",
+    "StopHits",
+    "StopReport",
+    "bump_stops",
+    "exceedance_report",
+    "static_elongations",
+    "AMPLITUDES",
+    "DEFAULT_FS_HZ",
+    "TrackRealisation",
+    "realisation_for",
+    "track_realisation",
+    "DEFAULT_ACCELERATIONS",
+    "StateSpace",
+    "TimeResponse",
+    "foh_discretise",
+    "simulate",
+    "state_space",
+    "working_space_elements",
+]

@@ -1,0 +1,421 @@
+"""Time-domain simulation of the linear model  M q'' + C q' + K q = Kq u + Cq u'.
+
+State.  DoF that no input reaches or no output observes are dropped exactly as
+:func:`ridecore._frf.coupling_blocks` does for the FRF (the free longitudinal
+human chain, whose K is singular).  On the kept DoF q the input derivative is
+removed by the usual state transform (v absorbs the direct input term)
+
+    x = (q, v),  v = q' − M⁻¹Cq u:    x' = A x + B u,
+    A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[M⁻¹Cq], [M⁻¹(Kq − C M⁻¹Cq)]],
+
+so no u' enters the state equation; accelerations are q'' = [A x + B u]_v + M⁻¹Cq u'
+with the analytic u' of the realisation (zero for the paper model, whose
+Cq = 0: every track input acts through springs and creep).
+
+Integrator.  The system is stiff: the Hertz contact (1.36e9 N/m per wheel) puts
+modes at 200-930 Hz next to carbody modes below 1 Hz.  An explicit scheme would
+need steps far below 1 ms; an implicit one (trapezoidal, BDF) damps or shifts
+the fast modes.  Instead the input is taken as piecewise linear between samples
+(first-order hold, exact for the sampled realisation up to its interpolation
+error (πf/fs)²/3 in amplitude) and the state equation is integrated EXACTLY over
+each step h = 1/fs:
+
+    x_{k+1} = e^{Ah} x_k + Γ0 u_k + Γ1 u_{k+1},
+
+unconditionally stable and free of numerical damping for every mode whatever
+its frequency (the triangle-hold equivalent: Franklin, Powell & Workman,
+Digital Control of Dynamic Systems, 3rd ed., ch. 6; the block matrix
+exponential of Van Loan, IEEE Trans. Autom. Control 23 (1978) 395-404).
+Two evaluations:
+
+* ``modal`` (default): A = V Λ V⁻¹, each complex mode is a scalar recursion
+  z_{k+1} = μ z_k + h(φ1 − φ2) β·u_k + h φ2 β·u_{k+1}, μ = e^{λh},
+  φ1(x) = (e^x − 1)/x, φ2(x) = (e^x − 1 − x)/x², run by scipy.signal.lfilter
+  (no Python loop over time);
+* ``dense``: e^{Ah}, Γ0, Γ1 from one matrix exponential of the augmented matrix
+  [[Ah, Bh, 0], [0, 0, I], [0, 0, 0]] (scipy.linalg.expm), marched step by step;
+  used where the eigenvectors are ill-conditioned and by the piecewise-linear
+  (bump-stop) simulation of :mod:`ridecore.timedomain._piecewise`.
+
+Start.  Realisations are periodic, so the response starts in its exact periodic
+steady state, x_0 = (I − Φ^N)⁻¹ x_N^{(0)} (x_N^{(0)} the end state from rest):
+there is no start transient to discard, however lightly damped the modes are.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from scipy import signal
+
+from .._frf import check_stability, coupling_blocks, state_matrix
+from .._validation import ParameterError, check_choice, check_name
+from ._realisation import TrackRealisation
+
+__all__ = [
+    "DEFAULT_ACCELERATIONS",
+    "StateSpace",
+    "TimeResponse",
+    "state_space",
+    "simulate",
+    "foh_discretise",
+    "working_space_elements",
+]
+
+#: acceleration outputs of a simulation by default (those ``ridecore.evaluate`` uses)
+DEFAULT_ACCELERATIONS = ("seat_z", "seat_y", "backrest_z", "head_z", "floor_z", "floor_y")
+#: suspension stages whose elongations are recorded by default (bump stops, Table 3)
+WORKING_SPACE_STAGES = ("primary_z", "bolster_z")
+#: condition number of the eigenvectors above which the dense route is used: the
+#: modal route loses ~log10(cond) digits, 1e8 leaves ~1e-8 relative accuracy
+MAX_EIGVEC_COND = 1e8
+#: samples per chunk of the vectorised input products (memory ~ chunk x states)
+CHUNK = 1 << 15
+#: |φ(x)| series threshold: below it the closed forms of φ1, φ2 cancel badly
+_SERIES_X = 1e-3
+
+
+def working_space_elements(model) -> tuple[str, ...]:
+    """Names of the primary and bolster vertical spring elements of ``model``."""
+    return tuple(n for n in model.selectors if n.startswith(WORKING_SPACE_STAGES))
+
+
+@dataclass(frozen=True, eq=False)
+class StateSpace:
+    """The reduced first-order model x' = A x + B u (module docstring).
+
+    A: (n_s, n_s), n_s = 2 n_q; B: (n_s, n_in).  dofs (n_q,): kept DoF names;
+    index (n_q,): their positions in the model; dropped: the other DoF.
+    M, C, K (n_q, n_q), Kq, Cq (n_q, n_in): the kept blocks (SI);
+    Minv_Cq (n_q, n_in) = M⁻¹Cq.  inputs: the model's input names.
+    eigenvalues (n_s,), eigenvectors (n_s, n_s): of A (complex modes).
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    dofs: tuple[str, ...]
+    index: np.ndarray
+    dropped: tuple[str, ...]
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    Kq: np.ndarray
+    Cq: np.ndarray
+    Minv_Cq: np.ndarray
+    inputs: tuple[str, ...]
+    eigenvalues: np.ndarray
+    eigenvectors: np.ndarray
+
+    @property
+    def n_q(self) -> int:
+        return len(self.dofs)
+
+    def displacement_rows(self, S: np.ndarray) -> np.ndarray:
+        """C (n_out, n_s) with y = C x for model rows S (n_out, n_dof)."""
+        S = np.atleast_2d(S)[:, self.index]
+        return np.concatenate([S, np.zeros_like(S)], axis=1)
+
+    def acceleration_rows(self, S: np.ndarray):
+        """(C, D, E) with a = C x + D u + E u' the acceleration of rows S (n_out, n_dof)."""
+        S = np.atleast_2d(S)[:, self.index]
+        n = self.n_q
+        return S @ self.A[n:], S @ self.B[n:], S @ self.Minv_Cq
+
+
+def state_space(model, rows: np.ndarray) -> StateSpace:
+    """Reduce ``model`` to the DoF an input reaches and ``rows`` (n_out, n_dof) observe.
+
+    Raises ParameterError for a batched model and UnstableSystemError (via the
+    eigenvalue check of the FRF core) above the hunting speed.
+    """
+    if model.M.ndim != 2:
+        raise ParameterError(
+            f"model: expected one design (matrices (n, n)), got batch shape {model.M.shape[:-2]}"
+        )
+    Bk = np.concatenate([model.Kq, model.Cq], axis=-1)
+    blocks = coupling_blocks(model.M, model.C, model.K, Bk, np.atleast_2d(rows))
+    if not blocks:
+        raise ParameterError("outputs: expected outputs that some track input reaches, got none")
+    idx = np.sort(np.concatenate(blocks))
+    sub = np.ix_(idx, idx)
+    M, C, K = model.M[sub], model.C[sub], model.K[sub]
+    Kq, Cq = model.Kq[idx], model.Cq[idx]
+    A = state_matrix(M, C, K)
+    lam, V = np.linalg.eig(A)
+    check_stability(lam, getattr(model, "speed_m_s", None))
+    Minv_Cq = np.linalg.solve(M, Cq)
+    B = np.concatenate([Minv_Cq, np.linalg.solve(M, Kq - C @ Minv_Cq)], axis=0)
+    kept = set(idx.tolist())
+    return StateSpace(
+        A=A, B=B, dofs=tuple(model.dofs[i] for i in idx), index=idx,
+        dropped=tuple(d for i, d in enumerate(model.dofs) if i not in kept),
+        M=M, C=C, K=K, Kq=Kq, Cq=Cq, Minv_Cq=Minv_Cq, inputs=tuple(model.inputs),
+        eigenvalues=lam, eigenvectors=V,
+    )
+
+
+def foh_discretise(A: np.ndarray, B: np.ndarray, h: float):
+    """Exact first-order-hold step (Φ, Γ0, Γ1): x_{k+1} = Φ x_k + Γ0 u_k + Γ1 u_{k+1}.
+
+    A (n, n), B (n, m), h the step (s).  One expm of the augmented matrix
+    [[Ah, Bh, 0], [0, 0, I], [0, 0, 0]] (Van Loan 1978, module docstring).
+    The velocity half of the state is scaled by ω_s = sqrt(max |A_vq|) first so
+    that the exponent is balanced (‖Ah‖ of order ω_max h rather than ω_max² h).
+    """
+    n, m = B.shape
+    nq = n // 2
+    w = math.sqrt(max(float(np.max(np.abs(A[nq:, :nq]))), 1.0)) if n % 2 == 0 and nq else 1.0
+    d = np.ones(n)
+    d[nq:] = w
+    As = A * (d[None, :] / d[:, None])  # D⁻¹ A D with x = D xs
+    Bs = B / d[:, None]
+    Z = np.zeros((n + 2 * m, n + 2 * m))
+    Z[:n, :n] = As * h
+    Z[:n, n : n + m] = Bs * h
+    Z[n : n + m, n + m :] = np.eye(m)
+    E = scipy.linalg.expm(Z)
+    Phi = E[:n, :n] * (d[:, None] / d[None, :])
+    Ga = E[:n, n : n + m] * d[:, None]
+    Gb = E[:n, n + m :] * d[:, None]
+    return Phi, Ga - Gb, Gb
+
+
+def _phi12(x: np.ndarray):
+    """φ1 = (e^x − 1)/x and φ2 = (e^x − 1 − x)/x², with series for small |x|."""
+    small = np.abs(x) < _SERIES_X
+    xs = np.where(small, 1.0, x)
+    phi1 = np.where(small, 1 + x / 2 + x * x / 6, np.expm1(xs) / xs)
+    phi2 = np.where(small, 0.5 + x / 6 + x * x / 24, (np.expm1(xs) - xs) / (xs * xs))
+    return phi1, phi2
+
+
+@dataclass(frozen=True, eq=False)
+class TimeResponse:
+    """Simulated outputs on a periodic record.
+
+    fs_hz: sample rate, Hz; speed_m_s: V.  outputs (n_out,): names; kinds
+    (n_out,): ``"acceleration"`` (m/s²) or ``"displacement"`` (m, spring
+    elongations, positive in extension); y (N, n_out).  method: ``"modal"``,
+    ``"dense"`` or ``"piecewise"``.  x0 (n_s,): the initial state.  stops: the
+    bump-stop report (:class:`ridecore.timedomain.StopReport`) of a
+    piecewise-linear run, None for a linear one.  realisation: the input record.
+    """
+
+    fs_hz: float
+    speed_m_s: float
+    outputs: tuple[str, ...]
+    kinds: tuple[str, ...]
+    y: np.ndarray
+    method: str
+    x0: np.ndarray
+    realisation: TrackRealisation
+    stops: object = None
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.y.shape[0])
+
+    @property
+    def record_s(self) -> float:
+        return self.n_samples / self.fs_hz
+
+    @property
+    def t_s(self) -> np.ndarray:
+        return np.arange(self.n_samples) / self.fs_hz
+
+    def signal(self, name: str) -> np.ndarray:
+        """One output (N,), m/s² or m."""
+        return self.y[:, self.outputs.index(check_name(name, self.outputs, "output"))]
+
+
+def _input_matrix(model, realisation: TrackRealisation, derivative: bool) -> np.ndarray:
+    """Realisation columns in the model's input order, (N, n_in)."""
+    missing = [n for n in model.inputs if n not in realisation.names]
+    if missing:
+        check_name(missing[0], realisation.names, "input")
+    perm = [realisation.names.index(n) for n in model.inputs]
+    u = realisation.derivative() if derivative else realisation.inputs()
+    return u[:, perm]
+
+
+def _check_match(model, realisation: TrackRealisation) -> None:
+    if not math.isclose(model.speed_m_s, realisation.speed_m_s, rel_tol=1e-12):
+        raise ParameterError(
+            f"realisation: expected the model's speed {model.speed_m_s * 3.6:g} km/h, got "
+            f"{realisation.speed_m_s * 3.6:g} km/h"
+        )
+    if not np.allclose(model.wheelset_x_m, realisation.wheelset_x_m, rtol=0, atol=1e-9):
+        raise ParameterError(
+            f"realisation: expected the model's wheelset positions {model.wheelset_x_m} m, got "
+            f"{realisation.wheelset_x_m} m"
+        )
+
+
+def _modal_run(ss: StateSpace, h: float, U, Ud, Cx, Du, Eu, progress=None):
+    """Linear periodic response by modal recursions; None if ill-conditioned."""
+    lam_all, V_all = ss.eigenvalues, ss.eigenvectors
+    if np.linalg.cond(V_all) > MAX_EIGVEC_COND:
+        return None
+    beta_all = np.linalg.solve(V_all, ss.B.astype(complex))  # modal inputs V⁻¹B
+    keep = lam_all.imag >= 0.0  # one of each conjugate pair (numpy returns exact pairs)
+    lam, V, beta = lam_all[keep], V_all[:, keep], beta_all[keep]
+    weight = np.where(lam.imag > 0.0, 2.0, 1.0)  # x = Σ_real v z + 2 Re Σ_pairs v z
+    x = lam * h
+    mu = np.exp(x)
+    phi1, phi2 = _phi12(x)
+    c1 = h * phi2
+    c0 = h * (phi1 - phi2)
+    Cm = (Cx @ V) * weight  # (n_out, n_m)
+    Cr, Ci = np.ascontiguousarray(Cm.real.T), np.ascontiguousarray(Cm.imag.T)
+    br, bi = beta.real, beta.imag
+    N = U.shape[0]
+    Y = U @ Du.T
+    if Ud is not None:
+        Y += Ud @ Eu.T
+    p_first = br @ U[0] + 1j * (bi @ U[0])
+    zi = (-c1 * p_first)[:, None]  # so that z_0 = 0: the response from rest
+    z_last = p_last = None
+    for a in range(0, N, CHUNK):
+        b = min(a + CHUNK, N)
+        Ut = U[a:b].T
+        P = br @ Ut + 1j * (bi @ Ut)  # (n_m, n) modal forcing, real products only
+        Z = np.empty_like(P)
+        for j in range(lam.size):
+            Z[j], zf = signal.lfilter([c1[j], c0[j]], [1.0, -mu[j]], P[j], zi=zi[j])
+            zi[j] = zf
+        Y[a:b] += Z.real.T @ Cr - Z.imag.T @ Ci  # Re(Z^T Cm^T)
+        z_last, p_last = Z[:, -1], P[:, -1]
+        if progress is not None:
+            progress(b - a)
+    # periodic steady state: z_N = z_0 requires z0 = z_N(from rest)/(1 - mu^N)
+    z_end = mu * z_last + c0 * p_last + c1 * p_first
+    z0 = z_end / (1.0 - mu**N)
+    # add each mode's free response mu^n z0 while it is above round-off (1e-16)
+    with np.errstate(divide="ignore"):
+        n_need = np.where(np.abs(mu) < 1.0, np.log(1e-16) / np.log(np.abs(mu)), N)
+    for j in range(lam.size):
+        n = int(min(N, math.ceil(n_need[j])))
+        if n > 0:
+            f = np.exp(lam[j] * h * np.arange(n)) * z0[j]
+            Y[:n] += np.outer(f.real, Cm[:, j].real) - np.outer(f.imag, Cm[:, j].imag)
+    x0 = (V @ (z0 * weight)).real
+    return Y, x0
+
+
+def _dense_run(ss: StateSpace, h: float, U, Ud, Cx, Du, Eu, progress=None):
+    """Linear periodic response by dense exact steps (two passes)."""
+    Phi, G0, G1 = foh_discretise(ss.A, ss.B, h)
+    N = U.shape[0]
+    n = Phi.shape[0]
+
+    def march(x0, collect):
+        x = x0.copy()
+        Y = np.empty((N, Cx.shape[0])) if collect else None
+        buf = np.empty((min(CHUNK, N), n))
+        for a in range(0, N, CHUNK):
+            b = min(a + CHUNK, N)
+            nxt = np.concatenate([U[a + 1 : b + 1], U[:1]]) if b == N else U[a + 1 : b + 1]
+            F = U[a:b] @ G0.T + nxt @ G1.T
+            for k in range(b - a):
+                buf[k] = x
+                x = Phi @ x + F[k]
+            if collect:
+                Y[a:b] = buf[: b - a] @ Cx.T
+            if progress is not None:
+                progress((b - a) / 2)  # two passes
+        return x, Y
+
+    x_end, _ = march(np.zeros(n), collect=False)
+    PhiN = np.linalg.matrix_power(Phi, N)
+    x0 = np.linalg.solve(np.eye(n) - PhiN, x_end)
+    _, Y = march(x0, collect=True)
+    Y += U @ Du.T
+    if Ud is not None:
+        Y += Ud @ Eu.T
+    return Y, x0
+
+
+def simulate(
+    model,
+    realisation: TrackRealisation,
+    *,
+    accelerations: Sequence[str] = DEFAULT_ACCELERATIONS,
+    displacements: Sequence[str] | None = None,
+    stops=None,
+    method: str = "auto",
+    progress=None,
+    x0: np.ndarray | None = None,
+) -> TimeResponse:
+    """Simulate ``model`` (a :class:`ridecore.Model`) on ``realisation``.
+
+    accelerations: output names whose acceleration (m/s²) is recorded (model
+    selectors, e.g. ``seat_z``); displacements: output names recorded as
+    displacements (m), default the primary and bolster vertical spring
+    elongations.  stops: None (linear) or bump stops
+    (:func:`ridecore.timedomain.bump_stops`) for the piecewise-linear
+    simulation.  method: ``"auto"`` (modal, dense where the eigenvectors are
+    ill-conditioned), ``"modal"`` or ``"dense"``; ignored with stops (always the
+    piecewise-exact dense stepping of :mod:`ridecore.timedomain._piecewise`).
+    progress: optional callable(n) told of every n samples done (CLI progress).
+    x0: start state of a piecewise-linear run, (n_s,) in the reduced state of
+    the same outputs (a linear run's ``TimeResponse.x0``); default the linear
+    periodic steady state, computed here.
+    Returns a :class:`TimeResponse` with the outputs in the order
+    accelerations + displacements.
+    """
+    check_choice(method, "method", ("auto", "modal", "dense"))
+    _check_match(model, realisation)
+    disp = tuple(working_space_elements(model) if displacements is None else displacements)
+    acc = tuple(accelerations)
+    clash = set(acc) & set(disp)
+    if clash:
+        raise ParameterError(
+            f"outputs: expected each name once, got {sorted(clash)[0]!r} as both acceleration "
+            "and displacement"
+        )
+    S_acc, S_disp = model.output_rows(acc), model.output_rows(disp)
+    extra = np.stack([s.row for s in stops]) if stops else np.zeros((0, model.n_dof))
+    ss = state_space(model, np.concatenate([S_acc, S_disp, extra]))
+    Ca, Da, Ea = ss.acceleration_rows(S_acc)
+    Cd = ss.displacement_rows(S_disp)
+    Cx = np.concatenate([Ca, Cd])
+    Du = np.concatenate([Da, np.zeros((len(disp), len(ss.inputs)))])
+    Eu = np.concatenate([Ea, np.zeros((len(disp), len(ss.inputs)))])
+    U = _input_matrix(model, realisation, derivative=False)
+    Ud = _input_matrix(model, realisation, derivative=True) if np.any(Eu) else None
+    h = 1.0 / realisation.fs_hz
+    kinds = ("acceleration",) * len(acc) + ("displacement",) * len(disp)
+    if stops:
+        from ._piecewise import march_piecewise  # _piecewise builds on this module
+
+        if x0 is None:
+            res = _modal_run(ss, h, U, Ud, Cx, Du, Eu) if method != "dense" else None
+            x0 = res[1] if res is not None else _dense_run(ss, h, U, Ud, Cx, Du, Eu)[1]
+        elif np.shape(x0) != (ss.A.shape[0],):
+            raise ParameterError(
+                f"x0: expected a state of shape ({ss.A.shape[0]},), got {np.shape(x0)}"
+            )
+        Y, report = march_piecewise(ss, stops, h, U, x0, Cx, realisation, progress=progress)
+        Y += U @ Du.T
+        if Ud is not None:
+            Y += Ud @ Eu.T
+        return TimeResponse(realisation.fs_hz, realisation.speed_m_s, acc + disp, kinds, Y,
+                            "piecewise", x0, realisation, report)
+    res = None if method == "dense" else _modal_run(ss, h, U, Ud, Cx, Du, Eu, progress)
+    if res is None:
+        if method == "modal":
+            raise ParameterError(
+                f"method: expected eigenvectors with condition number <= {MAX_EIGVEC_COND:g} for "
+                "'modal', got an ill-conditioned system (use 'auto' or 'dense')"
+            )
+        Y, x0 = _dense_run(ss, h, U, Ud, Cx, Du, Eu, progress)
+        used = "dense"
+    else:
+        Y, x0 = res
+        used = "modal"
+    return TimeResponse(realisation.fs_hz, realisation.speed_m_s, acc + disp, kinds, Y, used,
+                        x0, realisation, None)
