@@ -86,8 +86,14 @@ class FrfResult:
 def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     """First-order state matrix A (..., 2n, 2n) for the state (q, q')."""
     n = M.shape[-1]
-    MK = np.linalg.solve(M, K)
-    MC = np.linalg.solve(M, C)
+    d = np.diagonal(M, axis1=-2, axis2=-1)
+    if np.array_equal(M, d[..., :, None] * np.eye(n)):
+        # lumped bodies give a diagonal mass matrix: M^-1 X is a row scaling
+        MK = K / d[..., :, None]
+        MC = C / d[..., :, None]
+    else:
+        MK = np.linalg.solve(M, K)
+        MC = np.linalg.solve(M, C)
     batch = M.shape[:-2]
     A = np.zeros(batch + (2 * n, 2 * n))
     A[..., :n, n:] = np.eye(n)
