@@ -1,0 +1,50 @@
+"""optimise: minimise ride-comfort metrics over bounded design variables.
+
+``optimise(problem, method)`` with method "de" (scipy differential evolution),
+"local" (multi-start SLSQP) or "surrogate" (trust-region sequential convex
+optimisation with cvxpy); problems are presets (``seat``, ``suspension``) or
+TOML files (:func:`load_problem`), or analytic (``Problem(func=...)``).
+docs/OPTIMISATION.md compares the methods.  CLI: ``ride optimise``.
+"""
+
+from ._evaluator import BudgetExhausted, Evaluation, Evaluator
+from ._problem import (
+    FEAS_TOL,
+    STAGES,
+    HuntingConstraint,
+    LinearConstraint,
+    Objective,
+    Problem,
+    StaticDeflectionConstraint,
+    Variable,
+    WorkingSpaceConstraint,
+    load_problem,
+    problem_names,
+    static_deflection_m,
+)
+from ._result import ConstraintMargin, OptimisationResult, VariableResult
+from ._run import METHODS, optimise, optimum_design
+
+__all__ = [
+    "optimise",
+    "optimum_design",
+    "METHODS",
+    "Problem",
+    "Variable",
+    "Objective",
+    "WorkingSpaceConstraint",
+    "StaticDeflectionConstraint",
+    "HuntingConstraint",
+    "LinearConstraint",
+    "load_problem",
+    "problem_names",
+    "static_deflection_m",
+    "STAGES",
+    "FEAS_TOL",
+    "OptimisationResult",
+    "VariableResult",
+    "ConstraintMargin",
+    "Evaluation",
+    "Evaluator",
+    "BudgetExhausted",
+]

@@ -1,0 +1,203 @@
+"""``ride optimise seat|suspension|PROBLEM``: minimise a_v within the hardware bounds."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ridecore._batch import evaluate_batch
+from ridecore._design import load_design
+from ridecore._outputs import new_run_dir, write_csv, write_json
+from ridecore._validation import RideCoreError
+from ridecore.iso2631 import comfort_label
+
+from ._problem import Problem, load_problem, problem_names
+from ._result import OptimisationResult
+from ._run import METHODS, optimise, optimum_design
+
+NAME = "optimise"
+HELP = ("minimise a_v (or another metric) over seat or suspension parameters within their "
+        "bounds and constraints (differential evolution, multi-start SLSQP, cvxpy trust region)")
+
+#: metrics in the before/after table: (row column, label, unit)
+TABLE_METRICS = (
+    ("a_v", "a_v (vibration total value)", "m/s^2"),
+    ("a_wz", "a_wz (Wk, seat vertical)", "m/s^2"),
+    ("a_wy", "a_wy (Wd, seat lateral)", "m/s^2"),
+    ("vsth_peak_hz", "VSTH peak frequency", "Hz"),
+    ("vsth_peak", "VSTH peak magnitude", ""),
+)
+
+
+def add_arguments(p) -> None:
+    p.add_argument("problem",
+                   help=f"preset ({', '.join(problem_names())}) or a problem TOML file "
+                        "(format: optimise/presets/seat.toml)")
+    p.add_argument("--method", default="surrogate", choices=tuple(METHODS),
+                   help="de: differential evolution; local: multi-start SLSQP; surrogate: "
+                        "trust-region convex quadratic models with cvxpy (default)")
+    p.add_argument("--budget", type=int, default=150, metavar="N",
+                   help="most model evaluations, the baseline included (default 150)")
+    p.add_argument("--jobs", type=int, default=2, metavar="J",
+                   help="parallel workers per batch (default 2; results do not depend on it)")
+    p.add_argument("--seed", type=int, default=0, metavar="S",
+                   help="random seed of starts and mutations (default 0)")
+    p.add_argument("--design", default=None, metavar="BASE",
+                   help="base design (shipped name, TOML or optimisation folder; default: the "
+                        "problem's, paper)")
+    p.add_argument("--resume", default=None, metavar="DIR",
+                   help="reuse the evaluation history of an earlier run folder (same problem); "
+                        "the same method, seed and budget replay it and continue")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="parent folder of the new run folder (default: outputs/)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+
+
+def run(args) -> int:
+    problem = load_problem(args.problem, design=args.design)
+    out = new_run_dir(args.out, "optimise", f"{problem.name}-{args.method}")
+    print(f"ride optimise {problem.name}: {problem.dim} variables, "
+          f"{len(problem.constraints)} constraints, method {args.method}, budget {args.budget}, "
+          f"{args.jobs} workers -> {out}", file=sys.stderr)
+    result = optimise(problem, args.method, budget=args.budget, seed=args.seed,
+                      n_jobs=args.jobs, store=out / "history.jsonl", resume_from=args.resume,
+                      progress=True)
+    names = problem.names
+    write_csv(out / "history.csv", result.history_header(names), result.history_rows())
+    convergence_figure(out / "convergence.png", result, problem)
+    if not result.feasible:
+        worst = min(result.constraints, key=lambda c: c.margin)
+        raise RideCoreError(
+            f"optimise {problem.name}: expected a feasible design within {result.evaluations} "
+            f"evaluations, got none (closest: {worst.name} = {worst.value:.4g} {worst.unit} "
+            f"against limit {worst.limit:.4g}); raise --budget or relax the constraints "
+            f"(history in {out})")
+
+    design = optimum_design(problem, result)
+    design_file = design.save(out / "optimised.toml")
+    check = reevaluate(problem, out)
+    reported = dict(zip(result.outputs, result.optimum.outputs))
+    mismatch = [k for k in result.outputs if check[k] != reported[k]]
+    if mismatch:
+        print(f"ride: warning: re-evaluating {design_file} changed {', '.join(mismatch)} "
+              "(reported: the re-evaluated values)", file=sys.stderr)
+    summary = _summary(result, problem, check, design_file, out)
+    write_json(out / "result.json", {**result.to_dict(), **summary})
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print_table(result, problem, check, out)
+    return 0
+
+
+def reevaluate(problem: Problem, folder: Path) -> dict[str, float]:
+    """Outputs of the design written in ``folder`` (loaded from its optimised.toml), through
+    the same row function and batch engine (one BLAS thread) as the optimisation."""
+    loaded = load_design(folder)
+    p = Problem(problem.name, problem.variables, problem.objective, base=loaded,
+                working_space=problem.working_space, static_deflection=problem.static_deflection,
+                hunting=problem.hunting, linear=problem.linear)
+    x = np.array([[loaded[n] for n in p.names]])
+    res = evaluate_batch(None, p.names, x, p.outputs, n_jobs=1, backend="sequential",
+                         progress=False, func=p.row_function())
+    if not res.ok[0]:
+        raise RideCoreError(f"re-evaluating {folder}/optimised.toml failed: {res.errors[0]}")
+    return dict(zip(p.outputs, (float(v) for v in res.Y[0])))
+
+
+def _metrics(values: dict[str, float], objective: str) -> dict:
+    d = {k: values[k] for k, _, _ in TABLE_METRICS}
+    d["comfort"] = comfort_label(values["a_v"])
+    if objective not in d:
+        d[objective] = values["objective"]
+    for k, v in values.items():
+        if k.startswith("working_space.") or k == "hunting_speed_kmh":
+            d[k] = v
+    return d
+
+
+def _summary(result: OptimisationResult, problem: Problem, check, design_file, out) -> dict:
+    base = dict(zip(result.outputs, result.baseline.outputs))
+    optimum = _metrics(check, result.objective_name)
+    optimum["variables"] = result.x
+    return {
+        "problem": result.problem,
+        "method": result.method,
+        "seed": result.seed,
+        "objective_name": result.objective_name,
+        "baseline": _metrics(base, result.objective_name),
+        "optimum": optimum,
+        "constraints": [c.__dict__ for c in result.constraints],
+        "evaluations": result.evaluations,
+        "n_computed": result.n_computed,
+        "design_file": str(design_file),
+        "output_dir": str(out),
+        "message": result.message,
+    }
+
+
+def _print_table(result: OptimisationResult, problem: Problem, check, out) -> None:
+    base = dict(zip(result.outputs, result.baseline.outputs))
+    b0, b1 = base["objective"], check["objective"]
+    change = (b1 - b0) / b0 * 100 if b0 else float("nan")
+    print(f"ride optimise {problem.name} ({result.method}, seed {result.seed}, base design "
+          f"{problem.base.name}): {result.evaluations} evaluations ({result.n_computed} computed)")
+    print(f"{result.objective_name}: {b0:.5g} -> {b1:.5g} ({change:+.1f} %)   [{result.message}]")
+    print(f"\n  {'variable':10s} {'unit':7s} {'baseline':>11s} {'optimum':>11s} {'lower':>11s} "
+          f"{'upper':>11s}  at bound")
+    for v in result.variables:
+        print(f"  {v.name:10s} {v.unit:7s} {v.baseline:11.4g} {v.optimum:11.4g} {v.lower:11.4g} "
+              f"{v.upper:11.4g}  {v.at_bound}")
+    print(f"\n  {'metric':30s} {'unit':6s} {'baseline':>22s} {'optimum':>22s}")
+    for k, label, unit in TABLE_METRICS:
+        print(f"  {label:30s} {unit:6s} {base[k]:22.4g} {check[k]:22.4g}")
+    print(f"  {'comfort (ISO 2631-1 Annex C)':30s} {'':6s} {comfort_label(base['a_v']):>22s} "
+          f"{comfort_label(check['a_v']):>22s}")
+    if result.objective_name not in {k for k, _, _ in TABLE_METRICS}:
+        print(f"  {result.objective_name:30s} {'':6s} {b0:22.4g} {b1:22.4g}")
+    if result.constraints:
+        print(f"\n  {'constraint':34s} {'unit':5s} {'baseline':>10s} {'optimum':>10s} "
+              f"{'limit':>10s} {'margin':>8s}")
+        for c0, c1 in zip(result.baseline_constraints, result.constraints):
+            print(f"  {c1.name[:34]:34s} {c1.unit:5s} {c0.value:10.4g} {c1.value:10.4g} "
+                  f"{c1.limit:10.4g} {c1.margin:8.3f}")
+    print(f"\nwritten: {out}/ (optimised.toml: load with `ride run {out}`; history.csv, "
+          "history.jsonl, convergence.png, result.json)")
+
+
+def convergence_figure(path: Path, result: OptimisationResult, problem: Problem) -> Path:
+    """Every evaluation's objective (feasible dots, infeasible crosses) and the best
+    feasible value so far, against the evaluation count."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = np.arange(1, len(result.history) + 1)
+    f = np.array([e.objective for e in result.history])
+    feas = np.array([e.feasible for e in result.history])
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    ok = np.isfinite(f)
+    ax.plot(n[ok & feas], f[ok & feas], ".", color="0.5", label="feasible evaluation")
+    ax.plot(n[ok & ~feas], f[ok & ~feas], "x", color="tab:red", ms=4, label="infeasible")
+    ax.plot(n, result.best_so_far(), "-", color="tab:blue", lw=2, label="best feasible so far")
+    ax.axhline(result.baseline_objective, ls="--", color="k", lw=1, label="baseline")
+    finite = f[ok]
+    if finite.size:
+        # clip the view at the 95th percentile so a few very bad candidates do not
+        # flatten the convergence curve
+        lo = float(np.min(finite))
+        top = max(result.baseline_objective, float(np.percentile(finite, 95)))
+        span = (top - lo) or abs(top) or 1.0
+        ax.set_ylim(lo - 0.05 * span, top + 0.05 * span)
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel(f"{result.objective_name}")
+    ax.set_title(f"ride optimise {problem.name}: {result.method}, seed {result.seed}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,799 @@
+"""Optimisation problems: design variables, objective and constraints.
+
+A :class:`Problem` is minimise ``f(x)`` over named design variables ``x`` (SI)
+with box bounds ``lower <= x <= upper`` and optional constraints, each written
+as a normalised *margin* ``g(x) >= 0`` (``g = 0`` on the limit, ``g = -0.1``
+is 10 % past it):
+
+- working space: ``g = 1 - r / limit`` per stage, r = 3 sigma relative
+  displacement / travel to the bump stop (``RideMetrics.working_space``: paper
+  Table 3 clearances ``d_56_z``, ``d_45_z``, less the static deflection when
+  the design reads them from the free length);
+- static deflection: ``g = 1 - delta / limit_m`` with delta the sum over the
+  chosen stages of ``W_stage / (n_stage k_stage)`` (see :data:`STAGES`);
+- hunting: ``g = v_crit / (v_op + margin) - 1`` with v_crit from
+  :func:`ridecore.hunting_speed` searched in a window around the requirement;
+- linear: ``g = (sum_i a_i x_i - b) / scale`` for ``A x >= b`` in SI.
+
+The optimisers search the unit cube ``u in [0, 1]^D``: ``x = lo + u (hi - lo)``
+for linear variables and ``x = lo (hi/lo)^u`` for log variables (every name
+starting ``k_`` or ``c_``: stiffness and damping span decades and act on
+frequencies and damping ratios through ratios, so equal steps in log are equal
+physical changes).
+
+The objective is pluggable: a ride problem evaluates the ride model through
+:func:`ridecore.evaluate` (any ``RideMetrics.NUMERIC`` metric at one speed or
+averaged over a list of speeds); an analytic problem evaluates ``func(x)``
+instead, through exactly the same optimisers, batches and history (the tests
+use a convex quadratic and a bounded Rosenbrock function).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ridecore._design import Design, load_design
+from ridecore._validation import (
+    ParameterError,
+    RideCoreError,
+    check_bounds,
+    check_choice,
+    check_name,
+    check_positive,
+)
+
+__all__ = [
+    "Variable",
+    "Objective",
+    "WorkingSpaceConstraint",
+    "StaticDeflectionConstraint",
+    "HuntingConstraint",
+    "LinearConstraint",
+    "Problem",
+    "load_problem",
+    "problem_names",
+    "static_deflection_m",
+    "STAGES",
+    "PRESET_DIR",
+    "FEAS_TOL",
+    "GRAVITY",
+]
+
+PRESET_DIR = Path(__file__).parent / "presets"
+#: standard gravity, m/s^2 (ISO 80000-3)
+GRAVITY = 9.80665
+#: a margin >= -FEAS_TOL counts as feasible: SLSQP and the trust region land on
+#: active constraints to round-off (~1e-12), far below any physical meaning
+FEAS_TOL = 1e-9
+SCALES = ("linear", "log")
+SENSES = ("min", "max")
+WORKING_SPACE_STAGES = ("primary_z", "bolster_z")
+#: human-body segment masses (paper Table 1); the passenger sits on the seat
+HUMAN_MASSES = ("m_a", "m_b", "m_c", "m_d", "m_e")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One spring stage of the static load path.
+
+    stiffness: parameter name of one element's vertical stiffness (N/m);
+    n_elements: elements sharing the load; load: (mass parameter name, share)
+    pairs, the share of that mass's weight this set of elements carries (the
+    carbody is shared by two bogies: 0.5).
+    """
+
+    stiffness: str
+    n_elements: int
+    load: tuple[tuple[str, float], ...]
+    description: str
+
+    def load_n(self, values: Mapping[str, float]) -> float:
+        """Load on one element, N."""
+        return GRAVITY * sum(share * values[m] for m, share in self.load) / self.n_elements
+
+
+_PASSENGER = tuple((m, 1.0) for m in HUMAN_MASSES)
+_HALF_CARBODY = tuple((m, 0.5) for m in ("m_3", "m_1", "m_2") + HUMAN_MASSES)
+#: static load paths (docs/MODEL.md element counts): the carbody, with its seat
+#: and passenger, rests on 2 bogies; each bogie has 2 side bearers (34), 4 bolster
+#: springs (45) and 4 axle-box springs (56); the seat cushion (23) carries the
+#: seat pan and the whole passenger (the backrest's vertical shear path is
+#: neglected, which overestimates the cushion sag slightly: conservative).
+STAGES: Mapping[str, Stage] = {
+    "seat": Stage("k_23_z", 1, (("m_2", 1.0),) + _PASSENGER,
+                  "seat cushion: (m_2 + passenger) g on 1 element k_23_z"),
+    "secondary": Stage("k_34_z", 2, _HALF_CARBODY,
+                       "side bearers: carbody/2 g on 2 elements k_34_z per bogie"),
+    "bolster": Stage("k_45_z", 4, _HALF_CARBODY + (("m_4", 1.0),),
+                     "bolster springs: (carbody/2 + m_4) g on 4 elements k_45_z per bogie"),
+    "primary": Stage("k_56_z", 4, _HALF_CARBODY + (("m_4", 1.0), ("m_5", 1.0)),
+                     "axle-box springs: (carbody/2 + m_4 + m_5) g on 4 elements k_56_z per bogie"),
+}
+
+
+def static_deflection_m(values: Mapping[str, float], stages: Sequence[str]) -> float:
+    """Static deflection (m) under gravity summed over ``stages`` (:data:`STAGES`).
+
+    delta = sum_s W_s / k_s, W_s = g sum(share m) / n_s the load on one element
+    (linear springs; "carbody" = m_3 + seat masses + passenger).
+    """
+    return sum(STAGES[s].load_n(values) / values[STAGES[s].stiffness] for s in stages)
+
+
+# ---------------------------------------------------------------------------
+# variables, objective, constraints
+# ---------------------------------------------------------------------------
+
+
+def default_scale(name: str) -> str:
+    """"log" for stiffness and damping (names k_*, c_*), else "linear"."""
+    return "log" if name.startswith(("k_", "c_")) else "linear"
+
+
+@dataclass(frozen=True)
+class Variable:
+    """A design variable: SI bounds ``lower < upper``, unit, search scale."""
+
+    name: str
+    lower: float
+    upper: float
+    unit: str = ""
+    scale: str = "linear"
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        check_bounds(self.lower, self.upper, self.name, self.unit or "SI")
+        check_choice(self.scale, f"{self.name} scale", SCALES)
+        if self.scale == "log" and self.lower <= 0:
+            raise ParameterError(
+                f"{self.name}: expected a positive lower bound for a log-scaled variable, "
+                f"got {self.lower:g} {self.unit}"
+            )
+
+    def to_x(self, u: np.ndarray) -> np.ndarray:
+        """SI values (n,) of unit-cube coordinates u (n,), clipped to the bounds."""
+        u = np.clip(u, 0.0, 1.0)
+        if self.scale == "log":
+            x = self.lower * np.exp(u * math.log(self.upper / self.lower))
+        else:
+            x = self.lower + u * (self.upper - self.lower)
+        # exact bounds at u = 0 and 1 (exp/log round-off would leave them 1 ulp out)
+        x = np.where(u <= 0.0, self.lower, np.where(u >= 1.0, self.upper, x))
+        return np.clip(x, self.lower, self.upper)
+
+    def to_u(self, x: np.ndarray) -> np.ndarray:
+        """Unit-cube coordinates of SI values (not clipped: outside bounds -> outside [0,1])."""
+        x = np.asarray(x, dtype=float)
+        if self.scale == "log":
+            return np.log(x / self.lower) / math.log(self.upper / self.lower)
+        return (x - self.lower) / (self.upper - self.lower)
+
+
+@dataclass(frozen=True)
+class Objective:
+    """What to minimise (``sense="min"``) or maximise: a RideMetrics numeric field
+    ``metric`` at the design's speed, or its mean over ``speeds_kmh``, on ``track``
+    (None: the design's)."""
+
+    metric: str = "a_v"
+    speeds_kmh: tuple[float, ...] = ()
+    track: str | None = None
+    sense: str = "min"
+
+    def __post_init__(self) -> None:
+        check_choice(self.sense, "objective sense", SENSES)
+        for v in self.speeds_kmh:
+            check_positive(v, "objective speed", "km/h")
+
+
+@dataclass(frozen=True)
+class WorkingSpaceConstraint:
+    """3 sigma deflection / bump-stop clearance <= limit for each stage."""
+
+    stages: tuple[str, ...] = WORKING_SPACE_STAGES
+    limit: float = 1.0
+
+    def __post_init__(self) -> None:
+        for s in self.stages:
+            check_choice(s, "working-space stage", WORKING_SPACE_STAGES)
+        check_positive(self.limit, "working-space limit", "1")
+
+
+@dataclass(frozen=True)
+class StaticDeflectionConstraint:
+    """Sum of the static deflections of ``stages`` (:data:`STAGES`) <= limit_m."""
+
+    stages: tuple[str, ...]
+    limit_m: float
+
+    def __post_init__(self) -> None:
+        if not self.stages:
+            raise ParameterError("static deflection: expected at least one stage, got none")
+        for s in self.stages:
+            check_choice(s, "static-deflection stage", tuple(STAGES))
+        check_positive(self.limit_m, "static deflection limit", "m")
+
+
+@dataclass(frozen=True)
+class HuntingConstraint:
+    """Hunting critical speed >= operating_kmh + margin_kmh.
+
+    v_crit is searched by :func:`ridecore.hunting_speed` over
+    [required - span_kmh, required + span_kmh] to tol_kmh, so each evaluation
+    costs a few eigenvalue solves instead of a 20-500 km/h sweep; v_crit is
+    clamped to that window (the margin saturates at +-span/required, which
+    leaves the feasibility verdict unchanged).
+    """
+
+    operating_kmh: float
+    margin_kmh: float = 0.0
+    tol_kmh: float = 1.0
+    span_kmh: float = 60.0
+
+    def __post_init__(self) -> None:
+        check_positive(self.operating_kmh, "hunting operating speed", "km/h")
+        if self.margin_kmh < 0:
+            raise ParameterError(
+                f"hunting margin: expected >= 0 km/h, got {self.margin_kmh:g} km/h")
+        check_positive(self.tol_kmh, "hunting tolerance", "km/h")
+        check_positive(self.span_kmh, "hunting search span", "km/h")
+        if self.span_kmh >= self.required_kmh:
+            raise ParameterError(
+                f"hunting search span: expected < the required speed {self.required_kmh:g} km/h, "
+                f"got {self.span_kmh:g} km/h")
+
+    @property
+    def required_kmh(self) -> float:
+        return self.operating_kmh + self.margin_kmh
+
+
+@dataclass(frozen=True)
+class LinearConstraint:
+    """sum_i a_i x_i >= lower in SI; ``terms`` are (variable name, a_i) pairs."""
+
+    terms: tuple[tuple[str, float], ...]
+    lower: float
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.terms:
+            raise ParameterError(f"linear constraint {self.name!r}: expected coefficients, got none")
+        if not math.isfinite(self.lower):
+            raise ParameterError(
+                f"linear constraint {self.name!r}: expected a finite bound, got {self.lower!r}")
+
+    @property
+    def label(self) -> str:
+        return self.name or " + ".join(f"{a:g}*{n}" for n, a in self.terms) + f" >= {self.lower:g}"
+
+
+@dataclass(frozen=True)
+class ConstraintSpec:
+    """One margin column: its name, the limit and the unit of the raw value."""
+
+    name: str
+    limit: float
+    unit: str
+    kind: str
+
+
+# ---------------------------------------------------------------------------
+# row functions (run in the batch workers; picklable)
+# ---------------------------------------------------------------------------
+
+#: ride-model outputs recorded for every evaluation (after the objective)
+REPORT_METRICS = ("a_v", "a_wz", "a_wy", "vsth_peak_hz", "vsth_peak")
+
+
+@dataclass(frozen=True)
+class RideRow:
+    """x (D,) SI -> [objective, REPORT_METRICS..., working space..., v_crit?].
+
+    Metrics are averaged over the speeds; working-space ratios take the worst
+    speed.  Model failures (unstable above the hunting speed, invalid values)
+    raise RideCoreError so the batch engine records the row as failed.
+    """
+
+    base: Design
+    names: tuple[str, ...]
+    objective: Objective
+    ws_stages: tuple[str, ...]
+    hunting: HuntingConstraint | None
+
+    def __call__(self, x: np.ndarray) -> list[float]:
+        from ridecore import evaluate, hunting_speed
+        from ridecore._evaluate import WorkingSpaceWarning
+
+        design = self.base.with_overrides(dict(zip(self.names, map(float, x))),
+                                          source="optimisation candidate")
+        speeds = self.objective.speeds_kmh or (design.settings.speed_kmh,)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", WorkingSpaceWarning)
+                ms = [evaluate(design, speed_kmh=v, track=self.objective.track) for v in speeds]
+            row = [float(np.mean([m.value(self.objective.metric) for m in ms]))]
+            row += [float(np.mean([m.value(k) for m in ms])) for k in REPORT_METRICS]
+            row += [max(float(m.working_space[s]) for m in ms) for s in self.ws_stages]
+            if self.hunting is not None:
+                h = self.hunting
+                lo, hi = h.required_kmh - h.span_kmh, h.required_kmh + h.span_kmh
+                r = hunting_speed(design, v_min_kmh=lo, v_max_kmh=hi, step_kmh=h.span_kmh,
+                                  tol_kmh=h.tol_kmh)
+                row.append(hi if r.speed_kmh is None else float(r.speed_kmh))
+        except (np.linalg.LinAlgError, ArithmeticError) as err:
+            raise RideCoreError(f"evaluation failed: {type(err).__name__}: {err}") from None
+        return row
+
+
+@dataclass(frozen=True)
+class AnalyticRow:
+    """x (D,) -> [func(x)] for an analytic objective (tests, benchmarks)."""
+
+    func: Callable[[np.ndarray], float]
+
+    def __call__(self, x: np.ndarray) -> list[float]:
+        return [float(self.func(np.asarray(x, dtype=float)))]
+
+
+# ---------------------------------------------------------------------------
+# the problem
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Problem:
+    """Minimise an objective over ``variables`` subject to constraints.
+
+    Exactly one of ``base`` (ride problem: the variables override this design)
+    and ``func`` (analytic problem: ``func(x)`` with x (D,) SI) is given.
+    ``start``: baseline point (SI) of an analytic problem, default the centre
+    of the box; a ride problem's baseline is the base design.
+    Construction validates names, bounds and the feasibility of the constraints
+    that do not need the model (bounds, linear, static deflection).
+    """
+
+    name: str
+    variables: tuple[Variable, ...]
+    objective: Objective = field(default_factory=Objective)
+    base: Design | None = None
+    func: Callable[[np.ndarray], float] | None = None
+    start: tuple[float, ...] | None = None
+    working_space: WorkingSpaceConstraint | None = None
+    static_deflection: StaticDeflectionConstraint | None = None
+    hunting: HuntingConstraint | None = None
+    linear: tuple[LinearConstraint, ...] = ()
+    description: str = ""
+    path: str | None = None
+
+    def __post_init__(self) -> None:
+        if not self.variables:
+            raise ParameterError(f"problem {self.name!r}: expected at least one variable, got none")
+        seen: set[str] = set()
+        for v in self.variables:
+            if v.name in seen:
+                raise ParameterError(f"problem {self.name!r}: variable {v.name!r} given twice")
+            seen.add(v.name)
+        if (self.base is None) == (self.func is None):
+            raise ParameterError(
+                f"problem {self.name!r}: expected either a base design or an analytic func, "
+                f"got {'both' if self.base is not None else 'neither'}")
+        if self.base is not None:
+            from ridecore import RideMetrics
+
+            for v in self.variables:
+                check_name(v.name, self.base.parameters, "design variable")
+            check_choice(self.objective.metric, "objective metric", RideMetrics.NUMERIC)
+        else:
+            for what in ("working_space", "static_deflection", "hunting"):
+                if getattr(self, what) is not None:
+                    raise ParameterError(
+                        f"problem {self.name!r}: constraint {what} needs the ride model, "
+                        "got an analytic problem")
+            if self.start is not None and len(self.start) != len(self.variables):
+                raise ParameterError(
+                    f"start: expected {len(self.variables)} values, got {len(self.start)}")
+        for lc in self.linear:
+            for n, a in lc.terms:
+                check_name(n, self.names, "variable in linear constraint")
+                if not math.isfinite(a):
+                    raise ParameterError(
+                        f"linear constraint {lc.label}: expected finite coefficients, got {a!r}")
+        check_feasible(self)
+
+    # -- geometry ---------------------------------------------------------------
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables)
+
+    @property
+    def dim(self) -> int:
+        return len(self.variables)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([v.lower for v in self.variables])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([v.upper for v in self.variables])
+
+    @property
+    def x_base(self) -> np.ndarray:
+        """Baseline point (D,) SI: the base design's values (may lie outside the bounds)."""
+        if self.base is not None:
+            return np.array([self.base[n] for n in self.names])
+        if self.start is not None:
+            return np.asarray(self.start, dtype=float)
+        return self._raw_to_x(np.full((1, self.dim), 0.5))[0]
+
+    @property
+    def u_base(self) -> np.ndarray:
+        """Baseline in unit-cube coordinates, clipped into [0, 1]."""
+        return np.clip(self.to_u(self.x_base), 0.0, 1.0)
+
+    @property
+    def baseline_in_bounds(self) -> bool:
+        xb = self.x_base
+        return bool(np.all(xb >= self.lower) and np.all(xb <= self.upper))
+
+    def to_x(self, U) -> np.ndarray:
+        """SI points (n, D) of unit-cube points U (n, D) (or (D,) -> (D,)).
+
+        Coordinates equal to the baseline's (to 1e-14, DE's rescaling round-off)
+        map to the baseline value exactly, so the baseline design is evaluated
+        bit-for-bit and "never worse than the baseline" holds exactly.
+        """
+        U = np.asarray(U, dtype=float)
+        one = U.ndim == 1
+        U = np.atleast_2d(U)
+        X = self._raw_to_x(U)
+        if self.baseline_in_bounds:
+            ub, xb = self.to_u(self.x_base), self.x_base
+            snap = np.abs(U - ub) <= 1e-14
+            X = np.where(snap, xb, X)
+        return X[0] if one else X
+
+    def _raw_to_x(self, U: np.ndarray) -> np.ndarray:
+        return np.column_stack([v.to_x(U[:, j]) for j, v in enumerate(self.variables)])
+
+    def to_u(self, X) -> np.ndarray:
+        X = np.asarray(X, dtype=float)
+        one = X.ndim == 1
+        X = np.atleast_2d(X)
+        U = np.column_stack([v.to_u(X[:, j]) for j, v in enumerate(self.variables)])
+        return U[0] if one else U
+
+    # -- evaluation -------------------------------------------------------------
+    @property
+    def ws_stages(self) -> tuple[str, ...]:
+        return self.working_space.stages if self.working_space is not None else ()
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        """Columns of one evaluation row (see RideRow / AnalyticRow)."""
+        if self.func is not None:
+            return ("objective",)
+        cols = ("objective",) + REPORT_METRICS
+        cols += tuple(f"working_space.{s}" for s in self.ws_stages)
+        if self.hunting is not None:
+            cols += ("hunting_speed_kmh",)
+        return cols
+
+    def row_function(self) -> Callable[[np.ndarray], list[float]]:
+        if self.func is not None:
+            return AnalyticRow(self.func)
+        return RideRow(self.base, self.names, self.objective, self.ws_stages, self.hunting)
+
+    @property
+    def constraints(self) -> tuple[ConstraintSpec, ...]:
+        out = [ConstraintSpec(f"working_space.{s}", self.working_space.limit, "1", "working_space")
+               for s in self.ws_stages]
+        if self.static_deflection is not None:
+            out.append(ConstraintSpec("static_deflection", self.static_deflection.limit_m, "m",
+                                      "static_deflection"))
+        if self.hunting is not None:
+            out.append(ConstraintSpec("hunting_speed", self.hunting.required_kmh, "km/h",
+                                      "hunting"))
+        out += [ConstraintSpec(f"linear: {lc.label}", lc.lower, "SI", "linear")
+                for lc in self.linear]
+        return tuple(out)
+
+    def _linear_scale(self, lc: LinearConstraint) -> float:
+        if lc.lower != 0:
+            return abs(lc.lower)
+        idx = {n: j for j, n in enumerate(self.names)}
+        big = np.maximum(np.abs(self.lower), np.abs(self.upper))
+        return float(sum(abs(a) * big[idx[n]] for n, a in lc.terms)) or 1.0
+
+    def assess(self, X: np.ndarray, Y: np.ndarray):
+        """Objective to minimise F (n,), margins G (n, m), raw constraint values V (n, m).
+
+        X: (n, D) SI points; Y: (n, len(outputs)) rows (NaN where failed).
+        F is +inf and G is -1 (violated) where a row failed.
+        """
+        X = np.atleast_2d(X)
+        Y = np.atleast_2d(Y)
+        sign = -1.0 if self.objective.sense == "max" else 1.0
+        F = sign * Y[:, 0]
+        G, V = self._columns(X, Y)
+        bad = ~np.all(np.isfinite(Y), axis=1)
+        F = np.where(bad, np.inf, F)
+        G = np.where(bad[:, None] | ~np.isfinite(G), -1.0, G)
+        return F, G, V
+
+    @property
+    def model_free(self) -> np.ndarray:
+        """(m,) bool: margins computable from x alone (static deflection, linear)."""
+        return np.array([c.kind in ("static_deflection", "linear") for c in self.constraints],
+                        dtype=bool)
+
+    def model_free_margins(self, X) -> np.ndarray:
+        """Margins (n, m) at SI points X (n, D) without the model: NaN in the
+        columns that need it (working space, hunting)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return self._columns(X, None)[0]
+
+    def _columns(self, X: np.ndarray, Y: np.ndarray | None):
+        n = X.shape[0]
+        cols = {c: i for i, c in enumerate(self.outputs)}
+
+        def out(name):
+            return np.full(n, np.nan) if Y is None else Y[:, cols[name]]
+
+        G, V = [], []
+        for s in self.ws_stages:
+            r = out(f"working_space.{s}")
+            V.append(r)
+            G.append(1.0 - r / self.working_space.limit)
+        if self.static_deflection is not None:
+            sd = self.static_deflection
+            base = self.base.values()
+            d = np.array([static_deflection_m({**base, **dict(zip(self.names, x))}, sd.stages)
+                          for x in X])
+            V.append(d)
+            G.append(1.0 - d / sd.limit_m)
+        if self.hunting is not None:
+            v = out("hunting_speed_kmh")
+            V.append(v)
+            G.append(v / self.hunting.required_kmh - 1.0)
+        idx = {nm: j for j, nm in enumerate(self.names)}
+        for lc in self.linear:
+            s = sum(a * X[:, idx[nm]] for nm, a in lc.terms)
+            V.append(s)
+            G.append((s - lc.lower) / self._linear_scale(lc))
+        G = np.column_stack(G) if G else np.zeros((n, 0))
+        V = np.column_stack(V) if V else np.zeros((n, 0))
+        return G, V
+
+    def identity(self) -> dict:
+        """What determines an evaluation row (hashed to key the evaluation store)."""
+        d: dict = {"names": list(self.names), "outputs": list(self.outputs)}
+        if self.func is not None:
+            f = self.func
+            d["func"] = f"{getattr(f, '__module__', '')}.{getattr(f, '__qualname__', repr(f))}"
+        else:
+            b = self.base
+            d["base_values"] = b.values()
+            d["settings"] = {f.name: getattr(b.settings, f.name)
+                             for f in dataclasses.fields(b.settings) if f.name != "sources"}
+            o = self.objective
+            d["objective"] = [o.metric, list(o.speeds_kmh), o.track]
+            if self.hunting is not None:
+                h = self.hunting
+                d["hunting"] = [h.required_kmh, h.span_kmh, h.tol_kmh]
+        return d
+
+
+# ---------------------------------------------------------------------------
+# feasibility of the model-free constraints
+# ---------------------------------------------------------------------------
+
+
+def check_feasible(problem: Problem) -> None:
+    """Raise ParameterError if bounds, linear constraints and the static-deflection
+    limit cannot all hold.
+
+    Each constraint is first checked alone against the bounds (closed form:
+    the box maximum of a.x, the deflection at the stiffest bounds) so the message
+    names the culprit; then all together as one convex feasibility problem in
+    cvxpy (delta = const + sum c_j / k_j is convex for k_j > 0).
+    """
+    lo, hi = problem.lower, problem.upper
+    idx = {n: j for j, n in enumerate(problem.names)}
+    for lc in problem.linear:
+        best = sum(a * (hi[idx[n]] if a > 0 else lo[idx[n]]) for n, a in lc.terms)
+        if best < lc.lower - 1e-12 * max(1.0, abs(lc.lower)):
+            raise ParameterError(
+                f"linear constraint {lc.label}: expected a value >= {lc.lower:g} reachable "
+                f"within the bounds, got at most {best:g}: infeasible constraint set")
+    sd = problem.static_deflection
+    if sd is not None:
+        stiff = {**problem.base.values(), **{n: hi[j] for n, j in idx.items()}}
+        dmin = static_deflection_m(stiff, sd.stages)
+        if dmin > sd.limit_m:
+            raise ParameterError(
+                f"static deflection ({'+'.join(sd.stages)}): expected <= {sd.limit_m * 1e3:.1f} mm "
+                f"reachable within the bounds, got at least {dmin * 1e3:.1f} mm even at the "
+                "stiffest bounds: infeasible constraint set")
+    if (sd is not None and problem.linear) or len(problem.linear) > 1:
+        _joint_feasible(problem)
+
+
+def _joint_feasible(problem: Problem) -> None:
+    import cvxpy as cp
+
+    lo, hi = problem.lower, problem.upper
+    w = np.maximum(np.abs(lo), np.abs(hi))  # scale every variable to O(1)
+    s = cp.Variable(problem.dim)
+    cons = [s >= lo / w, s <= hi / w]
+    idx = {n: j for j, n in enumerate(problem.names)}
+    for lc in problem.linear:
+        row = np.zeros(problem.dim)
+        for n, a in lc.terms:
+            row[idx[n]] += a * w[idx[n]]
+        norm = max(np.abs(row).max(), abs(lc.lower), 1e-300)
+        cons.append((row / norm) @ s >= lc.lower / norm)
+    sd = problem.static_deflection
+    if sd is not None:
+        vals = problem.base.values()
+        const, terms = 0.0, []
+        for st_name in sd.stages:
+            st = STAGES[st_name]
+            load = st.load_n(vals)
+            if st.stiffness in idx:
+                j = idx[st.stiffness]
+                terms.append(load / (w[j] * sd.limit_m) * cp.inv_pos(s[j]))
+            else:
+                const += load / (vals[st.stiffness] * sd.limit_m)
+        if terms:
+            cons.append(const + sum(terms) <= 1.0)
+    prob = cp.Problem(cp.Minimize(0), cons)
+    prob.solve(solver=_conic_solver())
+    if prob.status in ("infeasible", "infeasible_inaccurate"):
+        what = [lc.label for lc in problem.linear]
+        if sd is not None:
+            what.append(f"static deflection <= {sd.limit_m * 1e3:.1f} mm")
+        raise ParameterError(
+            f"problem {problem.name!r}: expected a feasible constraint set, got none: the bounds "
+            f"and {'; '.join(what)} cannot all hold together")
+
+
+def _conic_solver() -> str:
+    import cvxpy as cp
+
+    for name in ("CLARABEL", "SCS"):
+        if name in cp.installed_solvers():
+            return name
+    raise ParameterError(
+        f"cvxpy solver: expected CLARABEL or SCS installed, got {cp.installed_solvers()}")
+
+
+# ---------------------------------------------------------------------------
+# TOML problems
+# ---------------------------------------------------------------------------
+
+_TOP_KEYS = ("name", "description", "design", "objective", "variables", "constraints")
+_CONSTRAINT_KEYS = ("working_space", "static_deflection", "hunting", "linear")
+
+
+def problem_names() -> list[str]:
+    """Names of the shipped problem presets."""
+    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+
+
+def _resolve(ref: str | Path) -> Path:
+    p = Path(str(ref))
+    if p.suffix == ".toml" or p.exists():
+        if not p.exists():
+            raise ParameterError(f"problem file {str(ref)!r}: expected an existing file, got none")
+        return p
+    preset = PRESET_DIR / f"{ref}.toml"
+    if preset.exists():
+        return preset
+    check_name(str(ref), problem_names(), "optimisation problem")
+    raise ParameterError(f"problem {ref!r}: expected a preset name or a TOML path")
+
+
+def load_problem(ref: str | Path, design: Design | str | None = None) -> Problem:
+    """A ride problem from a preset name (``"seat"``, ``"suspension"``) or a TOML file.
+
+    design: base design overriding the file's ``design`` key (default "paper").
+    File layout (SI values; see optimise/presets/seat.toml)::
+
+        name = "seat"
+        design = "paper"
+        [objective]            # metric = "a_v", speeds_kmh = [100.0], track, sense
+        [variables]
+        k_23_z = { lower = 1.0e4, upper = 1.0e5, source = "..." }   # scale = "log"|"linear"
+        [constraints.static_deflection]   # stages = [...], limit_m = 0.04
+        [constraints.working_space]       # stages = [...], limit = 1.0
+        [constraints.hunting]             # operating_kmh, margin_kmh, tol_kmh, span_kmh
+        [[constraints.linear]]            # name, coefficients = { k_56_z = 8.0 }, lower
+    """
+    path = _resolve(ref)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ParameterError(f"problem file {path}: invalid TOML ({err})") from None
+    for key in data:
+        check_name(key, _TOP_KEYS, "problem key")
+    name = str(data.get("name", path.stem))
+    if design is None:
+        design = data.get("design", "paper")
+        if str(design).endswith(".toml") and not Path(design).exists():
+            design = path.parent / design  # relative to the problem file
+    base = design if isinstance(design, Design) else load_design(design)
+
+    obj = dict(data.get("objective", {}))
+    for key in obj:
+        check_name(key, ("metric", "speeds_kmh", "track", "sense"), "objective key")
+    objective = Objective(
+        metric=str(obj.get("metric", "a_v")),
+        speeds_kmh=tuple(float(v) for v in obj.get("speeds_kmh", ())),
+        track=obj.get("track"),
+        sense=str(obj.get("sense", "min")),
+    )
+    raw_vars = data.get("variables", {})
+    variables = []
+    for vname, entry in raw_vars.items():
+        check_name(vname, base.parameters, "design variable")
+        if not isinstance(entry, dict) or "lower" not in entry or "upper" not in entry:
+            raise ParameterError(
+                f"{path.name}: variable {vname}: expected {{ lower = ..., upper = ... }}, got {entry!r}")
+        for key in entry:
+            check_name(key, ("lower", "upper", "scale", "source", "unit"), f"{vname} key")
+        unit = base.parameters[vname].unit
+        if "unit" in entry and entry["unit"] != unit:
+            raise ParameterError(
+                f"{path.name}: variable {vname}: expected SI unit {unit!r}, got {entry['unit']!r}")
+        variables.append(Variable(
+            vname, float(entry["lower"]), float(entry["upper"]), unit,
+            str(entry.get("scale", default_scale(vname))), str(entry.get("source", "")),
+        ))
+    cons = data.get("constraints", {})
+    for key in cons:
+        check_name(key, _CONSTRAINT_KEYS, "constraint")
+    ws = sd = hunt = None
+    if "working_space" in cons:
+        c = cons["working_space"]
+        ws = WorkingSpaceConstraint(tuple(c.get("stages", WORKING_SPACE_STAGES)),
+                                    float(c.get("limit", 1.0)))
+    if "static_deflection" in cons:
+        c = cons["static_deflection"]
+        if "limit_m" not in c:
+            raise ParameterError(f"{path.name}: static_deflection: expected limit_m, got {c!r}")
+        sd = StaticDeflectionConstraint(tuple(c.get("stages", ("secondary", "bolster", "primary"))),
+                                        float(c["limit_m"]))
+    if "hunting" in cons:
+        c = cons["hunting"]
+        if "operating_kmh" not in c:
+            raise ParameterError(f"{path.name}: hunting: expected operating_kmh, got {c!r}")
+        hunt = HuntingConstraint(float(c["operating_kmh"]), float(c.get("margin_kmh", 0.0)),
+                                 float(c.get("tol_kmh", 1.0)), float(c.get("span_kmh", 60.0)))
+    linear = []
+    for c in cons.get("linear", []):
+        coeffs = c.get("coefficients", {})
+        if "lower" not in c:
+            raise ParameterError(f"{path.name}: linear constraint: expected lower, got {c!r}")
+        linear.append(LinearConstraint(tuple((k, float(a)) for k, a in coeffs.items()),
+                                       float(c["lower"]), str(c.get("name", ""))))
+    return Problem(
+        name=name,
+        variables=tuple(variables),
+        objective=objective,
+        base=base,
+        working_space=ws,
+        static_deflection=sd,
+        hunting=hunt,
+        linear=tuple(linear),
+        description=str(data.get("description", "")),
+        path=str(path),
+    )
