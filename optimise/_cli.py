@@ -161,8 +161,16 @@ def _print_table(result: OptimisationResult, problem: Problem, check, out) -> No
     if result.constraints:
         print(f"\n  {'constraint':34s} {'unit':5s} {'baseline':>10s} {'optimum':>10s} "
               f"{'limit':>10s} {'margin':>8s}")
+        # the hunting speed is searched only up to required + span: a stable end is ">="
+        top = problem.hunting.required_kmh + problem.hunting.span_kmh if problem.hunting else None
+
+        def fmt(c) -> str:
+            if c.name == "hunting_speed" and top is not None and c.value >= top:
+                return f">={c.value:.4g}"
+            return f"{c.value:.4g}"
+
         for c0, c1 in zip(result.baseline_constraints, result.constraints):
-            print(f"  {c1.name[:34]:34s} {c1.unit:5s} {c0.value:10.4g} {c1.value:10.4g} "
+            print(f"  {c1.name[:34]:34s} {c1.unit:5s} {fmt(c0):>10s} {fmt(c1):>10s} "
                   f"{c1.limit:10.4g} {c1.margin:8.3f}")
     print(f"\nwritten: {out}/ (optimised.toml: load with `ride run {out}`; history.csv, "
           "history.jsonl, convergence.png, result.json)")
