@@ -25,6 +25,7 @@ __all__ = [
     "check_choice",
     "check_name",
     "closest",
+    "as_rng",
 ]
 
 
@@ -125,3 +126,15 @@ def as_float_array(x, name: str, unit: str, ndim: int | None = None) -> np.ndarr
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"{name}: expected finite values in {unit}, got non-finite entries")
     return a
+
+
+def as_rng(seed) -> np.random.Generator:
+    """A numpy Generator from ``seed``: a non-negative int, a Generator, or None
+    (fresh OS entropy, deliberately not reproducible)."""
+    if seed is None:
+        return np.random.default_rng()
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if isinstance(seed, int | np.integer) and not isinstance(seed, bool) and seed >= 0:
+        return np.random.default_rng(int(seed))
+    raise ParameterError(f"seed: expected a non-negative int, a numpy Generator or None, got {seed!r}")

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import ParameterError, check_choice, check_name, check_positive
+from .._validation import ParameterError, as_rng, check_choice, check_name, check_positive
 from ..track import as_spectrum, input_names, input_spectral_matrix, wheelset_lags
 
 __all__ = [
@@ -61,17 +61,6 @@ AMPLITUDES = ("random-phase", "gaussian")
 #: analogue ones up to 20 Hz (docs/TIMEDOMAIN.md) and the first-order-hold input
 #: within (πf/fs)²/3 = 0.03 % in amplitude at 10 Hz
 DEFAULT_FS_HZ = 1000.0
-
-
-def _rng(seed) -> np.random.Generator:
-    if seed is None:
-        # no seed given: fresh OS entropy, deliberately not reproducible
-        return np.random.default_rng()
-    if isinstance(seed, np.random.Generator):
-        return seed
-    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
-        return np.random.default_rng(int(seed))
-    raise ParameterError(f"seed: expected a non-negative int, a numpy Generator or None, got {seed!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,7 +175,7 @@ def track_realisation(
     S = input_spectral_matrix(spec, f, V, (0.0,), vertical_cross=vertical_cross,
                               lateral_cross=lateral_cross, gamma_max=gamma_max)
     B = S.S.real  # one wheelset, no lag: real
-    rng = _rng(seed)
+    rng = as_rng(seed)
     X = np.zeros((n_bin, 4), dtype=complex)
     for col in (0, 2):  # vertical (z_L, z_R), lateral (y_L, y_R)
         A, C = B[:, col, col], B[:, col, col + 1]

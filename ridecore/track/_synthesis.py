@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validation import ParameterError, SpectrumError, check_finite, check_positive
+from .._validation import ParameterError, SpectrumError, as_rng, check_finite, check_positive
 from ._inputs import (
     _check_gamma_max,
     _coherence_hint,
@@ -38,20 +38,6 @@ __all__ = ["synthesise_profile", "synthesise_trc", "write_trc", "TWIST_BASE_SAMP
 #: twist base of the synthetic TW column, samples (9 × 0.404 m ≈ 3.6 m). Assumption:
 #: the paper does not give the TRC's twist base; TW is not used by any fit.
 TWIST_BASE_SAMPLES = 9
-
-
-def _rng(seed) -> np.random.Generator:
-    """A numpy Generator from ``seed`` (int, Generator or None)."""
-    if seed is None:
-        # no seed given: fresh OS entropy, deliberately not reproducible
-        return np.random.default_rng()
-    if isinstance(seed, np.random.Generator):
-        return seed
-    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
-        return np.random.default_rng(int(seed))
-    raise ParameterError(
-        f"seed: expected a non-negative int, a numpy Generator or None, got {seed!r}"
-    )
 
 
 def _grid(length_m: float, dx_m: float):
@@ -114,7 +100,7 @@ def synthesise_profile(spectrum, length_m: float, dx_m: float = TRC_DX_M,
             f"spectrum: expected finite non-negative PSD values of shape {Omega.shape} in "
             "m^2/(rad/m)"
         )
-    rng = _rng(seed)
+    rng = as_rng(seed)
     a, b = rng.standard_normal((2, Omega.size)) * np.sqrt(S * dOmega)
     return _irfft(a, b, n)
 
@@ -145,7 +131,7 @@ def synthesise_trc(spectrum: str | TrackSpectrum, length_m: float, seed=None,
     spec = resolve_spectrum(spectrum, vertical_cross, lateral_cross)
     g = _check_gamma_max(gamma_max)
     n, Omega, dOmega = _grid(length_m, dx_m)
-    rng = _rng(seed)
+    rng = as_rng(seed)
     rails = []
     for direction, option in (("vertical", vertical_cross), ("lateral", lateral_cross)):
         auto = getattr(spec, direction)(Omega)
