@@ -14,6 +14,7 @@ from .._figures import band_figure, seat_psd_figure, transmissibility_figure
 from .._model import build_model
 from .._modes import hunting_speed, modes
 from .._outputs import new_run_dir, write_csv, write_json
+from ._common import add_design_arguments
 
 NAME = "run"
 HELP = "evaluate one design: DoF, modes, hunting speed and ISO 2631-1 ride comfort"
@@ -23,12 +24,7 @@ N_MODES = 12
 
 
 def add_arguments(p) -> None:
-    p.add_argument("design", nargs="?", default="paper",
-                   help="shipped design name, design TOML or optimisation folder (default: paper)")
-    p.add_argument("--speed", type=float, default=None, metavar="KMH",
-                   help="speed in km/h (default: the design's)")
-    p.add_argument("--track", default=None, metavar="NAME",
-                   help="track spectrum name (default: the design's), e.g. paper, fra4, ore-low")
+    add_design_arguments(p)
     p.add_argument("--out", default=None, metavar="DIR",
                    help="parent folder of the new run folder (default: outputs/)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON on stdout")

@@ -28,6 +28,7 @@ from ..timedomain._filters import digital_weighting
 from ..timedomain._metrics import DEFAULT_RECORD_S, compare_routes, welch_psd
 from ..timedomain._piecewise import REFERENCES, STAGES
 from ..timedomain._realisation import AMPLITUDES, DEFAULT_FS_HZ
+from ._common import add_design_arguments
 
 NAME = "simulate"
 HELP = ("time-domain simulation on a seeded track realisation: a_wz, a_wy, a_v against the "
@@ -40,12 +41,7 @@ PLOT_S = 20.0
 
 
 def add_arguments(p) -> None:
-    p.add_argument("design", nargs="?", default="paper",
-                   help="shipped design name, design TOML or optimisation folder (default: paper)")
-    p.add_argument("--speed", type=float, default=None, metavar="KMH",
-                   help="speed in km/h (default: the design's)")
-    p.add_argument("--track", default=None, metavar="NAME",
-                   help="track spectrum (default: the design's), e.g. paper, fra4, ore-high")
+    add_design_arguments(p)
     p.add_argument("--length", type=float, default=None, metavar="M",
                    help=f"track length of the record in m (default: {DEFAULT_RECORD_S:g} s at the "
                         "speed, which keeps the linear agreement within 5 %%)")
