@@ -222,11 +222,19 @@ def _modal(M, C, K, Bk, Bc, S, w, speed_m_s):
     lam, L, Rk, Rc = factors
     g = 1.0 / ((1j * w)[:, None] - lam[..., None, :])  # (..., n_freq, 2n)
     if lam.ndim == 1:
-        # one design: a single GEMM (n_out, 2n) @ (2n, n_freq * n_in)
         two_n, n_in = Rk.shape
+        n_out = L.shape[0]
+        if n_out <= n_in:
+            # scale the (fewer) output rows: (n_freq * n_out, 2n) @ (2n, n_in) GEMMs
+            LG = (g[:, None, :] * L[None, :, :]).reshape(w.size * n_out, two_n)
+            H = (LG @ Rk).reshape(w.size, n_out, n_in)
+            if np.any(Bc):
+                H = H + (1j * w)[:, None, None] * (LG @ Rc).reshape(w.size, n_out, n_in)
+            return H
+        # scale the (fewer) input columns: one GEMM (n_out, 2n) @ (2n, n_freq * n_in)
         R = Rk[:, None, :] + (1j * w)[None, :, None] * Rc[:, None, :] if np.any(Bc) else Rk[:, None, :]
         X = g.T[:, :, None] * R  # (2n, n_freq, n_in)
-        H = (L @ X.reshape(two_n, w.size * n_in)).reshape(L.shape[0], w.size, n_in)
+        H = (L @ X.reshape(two_n, w.size * n_in)).reshape(n_out, w.size, n_in)
         return np.moveaxis(H, 1, 0)
     LG = L[..., None, :, :] * g[..., :, None, :]  # (..., n_freq, n_out, 2n)
     H = LG @ Rk[..., None, :, :]
