@@ -406,6 +406,15 @@ def _nan_result(settings, params, output, n_rows, n_dropped, note) -> OutputIndi
     return OutputIndices(output, settings.name, pis, (), n_rows, n_dropped, note, (note,))
 
 
+def _first_and_total(params, S) -> tuple:
+    """ParameterIndices with S1 and ST (and their CIs) from a SALib result dict."""
+    return tuple(
+        ParameterIndices(p.name, {
+            "S1": IndexEstimate(float(S["S1"][j]), float(S["S1_conf"][j])),
+            "ST": IndexEstimate(float(S["ST"][j]), float(S["ST_conf"][j])),
+        }) for j, p in enumerate(params))
+
+
 def _constant_result(settings, params, output, n_rows, n_dropped, note) -> OutputIndices:
     info = METHODS[settings.name]
     zero = IndexEstimate(0.0, 0.0)
@@ -452,11 +461,7 @@ def _sobol(settings, params, X, y, seed, output, n_base):
         S = sobol.analyze(salib_problem(params), yk, calc_second_order=settings.second_order,
                           num_resamples=settings.resamples, conf_level=settings.conf_level,
                           seed=seed)
-    pis = tuple(
-        ParameterIndices(p.name, {
-            "S1": IndexEstimate(float(S["S1"][j]), float(S["S1_conf"][j])),
-            "ST": IndexEstimate(float(S["ST"][j]), float(S["ST_conf"][j])),
-        }) for j, p in enumerate(params))
+    pis = _first_and_total(params, S)
     pairs: tuple[PairIndex, ...] = ()
     if settings.second_order:
         pairs = tuple(
@@ -524,11 +529,7 @@ def _efast(settings, params, X, y, seed, output, n_base):
         S = fast.analyze(salib_problem(params), yk, M=settings.interference,
                          num_resamples=settings.resamples, conf_level=settings.conf_level,
                          seed=seed)
-    pis = tuple(
-        ParameterIndices(p.name, {
-            "S1": IndexEstimate(float(S["S1"][j]), float(S["S1_conf"][j])),
-            "ST": IndexEstimate(float(S["ST"][j]), float(S["ST_conf"][j])),
-        }) for j, p in enumerate(params))
+    pis = _first_and_total(params, S)
     return OutputIndices(output, "efast", pis, (), yk.size, n_bad, note, (note,) if note else ())
 
 
