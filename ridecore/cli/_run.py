@@ -123,7 +123,7 @@ def _print_table(design, m, mode_list, hunt, out) -> None:
         ("EN 12299 N_MV (floor)", "", m.n_mv, None),
     ]
     for stage, r in m.working_space.items():
-        rows.append((f"{stage} 3-sigma / clearance", "", r, None))
+        rows.append((f"{stage} 3-sigma / travel to bump stop", "", r, None))
     print(f"\nride comfort at the seat, {m.f_min_hz:g}-{m.f_max_hz:g} Hz:")
     head = f"  {'metric':38s} {'unit':6s} {'ridecore':>14s}"
     if paper:
