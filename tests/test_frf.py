@@ -281,3 +281,25 @@ def test_frf_rejects_bad_frequencies_and_names(paper_model):
         frf(paper_model, [1.0], inputs=["w1_z_l"])
     with pytest.raises(ParameterError, match="direct"):
         frf(paper_model, [1.0], method="directt")
+
+
+def test_defective_block_falls_back_to_the_direct_solve(as_model):
+    """A critically damped SDOF has a double eigenvalue with one eigenvector (a
+    defective state matrix): the modal route is ill-conditioned there and must fall
+    back to the direct solve, still matching the closed form."""
+    from ridecore._assembly import Assembly, Body, Ground, par
+
+    m, k = 10.0, 4.0e3
+    c = 2.0 * np.sqrt(k * m)  # critical damping: lambda = -w_n twice
+    asm = Assembly()
+    asm.add_body(Body("mass", (0, 0, 0), ("z",), par("m")))
+    asm.add_input("u")
+    asm.add_spring("s", ("mass", (0, 0, 0)), Ground({"u": 1.0}), "z", par("k"), par("c"))
+    model = as_model(asm, {"m": m, "k": k, "c": c})
+    f = np.geomspace(0.1, 50.0, 200)
+    r = frf(model, f, ["mass.z"])
+    assert r.method == "direct"
+    w = 2 * np.pi * f
+    exact = (k + 1j * w * c) / (k - w**2 * m + 1j * w * c)
+    # 1e-12: the direct solve of a 1x1 system is exact to round-off
+    np.testing.assert_allclose(r.H[:, 0, 0], exact, rtol=1e-12)
