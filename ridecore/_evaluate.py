@@ -53,7 +53,7 @@ __all__ = [
 
 #: number of log-spaced frequencies; docs/PERFORMANCE.md shows the error of a_v
 #: against a 20 000-point reference as a function of the grid size
-DEFAULT_N_FREQ = 600
+DEFAULT_N_FREQ = 300
 #: lowest frequency of the grid (Hz): the working-space variances need the
 #: low-frequency response; ride metrics start at the band edge of f_min_hz
 GRID_F_LO_HZ = 0.1
@@ -79,68 +79,100 @@ class WorkingSpaceWarning(UserWarning):
     """3-sigma suspension deflection exceeds a bump-stop clearance."""
 
 
+#: share of the grid points given to the comfort band [lower edge, upper edge]; the
+#: rest cover GRID_F_LO_HZ up to it at half the density (only the working-space
+#: variances need them)
+_LOW_DENSITY = 0.5
+
+
+def _segments(f_min_hz: float, f_max_hz: float, n_freq: int) -> tuple[float, float, float, int, int]:
+    """(f0, f_band_lo, f_hi, n_low, n_high): a low segment of n_low points from f0
+    (excluding f_band_lo, an even number of intervals) and a high segment of n_high
+    points (odd: an even number of intervals for Simpson's rule) from f_band_lo to f_hi."""
+    bands = iso2631.third_octave_bands(f_min_hz, f_max_hz)
+    lo_band = float(bands.lower_hz[0])
+    f0 = min(GRID_F_LO_HZ, lo_band)
+    hi = max(float(bands.upper_hz[-1]), TRANSMISSIBILITY_RANGE_HZ[1])
+    L_low, L_high = math.log(lo_band / f0), math.log(hi / lo_band)
+    share = L_high / (L_high + _LOW_DENSITY * L_low)
+    n_high = int(round(n_freq * share)) | 1  # odd
+    n_low = n_freq - n_high
+    if L_low == 0.0:
+        n_low = 0
+    elif n_low % 2:
+        n_low += 1
+    return f0, lo_band, hi, n_low, n_high
+
+
 @functools.lru_cache(maxsize=32)
 def frequency_grid(
     f_min_hz: float, f_max_hz: float, n_freq: int = DEFAULT_N_FREQ
 ) -> np.ndarray:
-    """Log-spaced grid (n_freq,) in Hz from GRID_F_LO_HZ to the exact upper band
-    edge of the band of f_max_hz, covering the lower edge of f_min_hz and 1-20 Hz.
-    (Read-only: the result is cached.)"""
+    """Grid (about n_freq points) in Hz: log-spaced from GRID_F_LO_HZ to the exact
+    lower band edge of f_min_hz at half density, then log-spaced, with an odd count,
+    from that edge to the exact upper band edge of f_max_hz (and at least 20 Hz).
+    The band edge is a grid node, so the comfort integrals use Simpson's rule in
+    ln f over whole intervals (_Quadrature).  Read-only: the result is cached."""
     if int(n_freq) < 50:
         raise ParameterError(f"n_freq: expected at least 50 frequencies, got {n_freq}")
-    bands = iso2631.third_octave_bands(f_min_hz, f_max_hz)
-    lo = min(GRID_F_LO_HZ, float(bands.lower_hz[0]))
-    hi = max(float(bands.upper_hz[-1]), TRANSMISSIBILITY_RANGE_HZ[1])
-    f = np.geomspace(lo, hi, int(n_freq))
+    f0, lo_band, hi, n_low, n_high = _segments(f_min_hz, f_max_hz, int(n_freq))
+    low = np.geomspace(f0, lo_band, n_low + 1)[:-1] if n_low else np.empty(0)
+    f = np.concatenate([low, np.geomspace(lo_band, hi, n_high)])
     f.flags.writeable = False
     return f
 
 
-#: largest grid for which the quadrature weights are precomputed (they come from
-#: applying the integrators to the identity: memory grows as n_freq^2)
+def _simpson_ln_f(f: np.ndarray) -> np.ndarray:
+    """Weights w (n,) with Σ w G ≈ ∫ G df over a log-spaced grid with an even number
+    of intervals: Simpson's rule in u = ln f on G(f) f (Press et al., Numerical
+    Recipes, 4.1; fourth order in the step, where trapezoids are second order)."""
+    h = math.log(f[1] / f[0])
+    c = np.ones(f.size)
+    c[1:-1:2] = 4.0
+    c[2:-1:2] = 2.0
+    return h / 3.0 * c * f
+
+
+#: largest grid for which the band matrix is precomputed (it comes from applying the
+#: band integrator to the identity: memory grows as n_freq^2)
 QUADRATURE_WEIGHTS_MAX_N = 1500
 
 
 @dataclass(frozen=True)
 class _Quadrature:
-    """The integrals of the metrics on one grid (all linear in the PSD).
+    """The integrals of the metrics on one grid (all linear in the PSD) as weights.
 
-    For grids up to QUADRATURE_WEIGHTS_MAX_N points each integral is a weight
-    vector, obtained by applying ridecore.iso2631's own integrators to the
-    identity once per grid (cached), so an evaluation needs only dot products;
-    larger (reference) grids call the integrators directly.  Same numbers either
-    way, to round-off.
+    Continuous integrals (a_w, r.m.s., variances) use Simpson's rule in ln f on the
+    grid's two log segments; the 1/3-octave band values use ridecore.iso2631's band
+    integrator (linear interpolation, exact band edges), applied once to the identity
+    for grids up to QUADRATURE_WEIGHTS_MAX_N points (cached), directly beyond.
     """
 
     f: np.ndarray
     bands: object
-    lo: float
-    hi: float
-    weights: Mapping[str, np.ndarray] | None
+    n_low: int
+    band_matrix: np.ndarray | None
+    comfort: np.ndarray  # (n_freq,): ∫ G df over the band range (zero below it)
+    full: np.ndarray  # (n_freq,): ∫ G df over the whole grid
+    w2: Mapping[str, np.ndarray]  # name -> |W|^2 on the grid
 
     def band(self, G):
         """1/3-octave band mean squares (n_band,) of a PSD (n_freq,)."""
-        if self.weights is not None:
-            return self.weights["band"] @ G
+        if self.band_matrix is not None:
+            return self.band_matrix @ G
         return iso2631.band_mean_square(self.f, G, self.bands)
 
     def weighted(self, name: str, G) -> float:
         """∫ |W|^2 G df over the band range."""
-        if self.weights is not None:
-            return float(self.weights[name] @ G)
-        return float(iso2631.weighted_mean_square(self.f, G, name, self.lo, self.hi))
+        return float((self.comfort * self.w2[name]) @ G)
 
     def plain(self, G) -> float:
         """∫ G df over the band range."""
-        if self.weights is not None:
-            return float(self.weights["plain"] @ G)
-        return float(iso2631.integrate_psd(self.f, G, self.lo, self.hi))
+        return float(self.comfort @ G)
 
-    def full(self, G):
+    def variance(self, G):
         """∫ G df over the whole grid, for G (n_freq, k) -> (k,)."""
-        if self.weights is not None:
-            return self.weights["full"] @ G
-        return iso2631.integrate_psd(self.f, np.asarray(G).T, self.f[0], self.f[-1])
+        return self.full @ G
 
 
 @functools.lru_cache(maxsize=32)
@@ -153,17 +185,17 @@ def _band_weights(name: str, f_key) -> np.ndarray:
 def _quadrature(f_key) -> _Quadrature:
     f = frequency_grid(*f_key)
     bands = iso2631.third_octave_bands(f_key[0], f_key[1])
-    lo, hi = float(bands.lower_hz[0]), float(bands.upper_hz[-1])
-    weights = None
+    n_low = _segments(*f_key)[3]
+    comfort = np.zeros(f.size)
+    comfort[n_low:] = _simpson_ln_f(f[n_low:])
+    full = comfort.copy()
+    if n_low:
+        full[: n_low + 1] += _simpson_ln_f(f[: n_low + 1])
+    band_matrix = None
     if f.size <= QUADRATURE_WEIGHTS_MAX_N:
-        eye = np.eye(f.size)
-        weights = {
-            "band": np.ascontiguousarray(iso2631.band_mean_square(f, eye, bands).T),
-            "plain": iso2631.integrate_psd(f, eye, lo, hi),
-            "full": iso2631.integrate_psd(f, eye, f[0], f[-1]),
-            **{w: iso2631.weighted_mean_square(f, eye, w, lo, hi) for w in ("Wk", "Wd", "Wb")},
-        }
-    return _Quadrature(f, bands, lo, hi, weights)
+        band_matrix = np.ascontiguousarray(iso2631.band_mean_square(f, np.eye(f.size), bands).T)
+    w2 = {w: np.abs(iso2631.weighting(w, f)) ** 2 for w in ("Wk", "Wd", "Wb")}
+    return _Quadrature(f, bands, n_low, band_matrix, comfort, full, w2)
 
 
 @functools.lru_cache(maxsize=64)
@@ -620,7 +652,7 @@ def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, expo
     for stage, clearance in _WORKING_SPACE.items():
         names = [o for o in sp.outputs if o.startswith(stage)]
         cols = [sp.outputs.index(o) for o in names]
-        sig = np.sqrt(Q.full(sp.P_disp[:, cols]))  # (n_elements,)
+        sig = np.sqrt(Q.variance(sp.P_disp[:, cols]))  # (n_elements,)
         c = np.array([travel[o] for o in names])
         k = int(np.argmax(3 * sig / c))
         ratio = float(3 * sig[k] / c[k])

@@ -14,6 +14,7 @@ import ridecore
 from ridecore import iso2631
 from ridecore._assembly import Assembly, Body, Ground, par
 from ridecore._evaluate import (
+    DEFAULT_N_FREQ,
     WorkingSpaceWarning,
     _input_psd,
     evaluate_rows,
@@ -58,7 +59,7 @@ def test_lag_factorised_spectra_equal_h_s_hh(paper):
     """S_yy = H_e B H_e^H (ridecore._response) equals the general H S_qq H^H."""
     sp = ride_spectra(paper)
     model = ridecore.build_model(paper)
-    key = (paper.settings.f_min_hz, paper.settings.f_max_hz, 600)
+    key = (paper.settings.f_min_hz, paper.settings.f_max_hz, DEFAULT_N_FREQ)
     Sq = _input_psd("paper", key, model.speed_m_s, tuple(model.wheelset_x_m),
                     "coherence-limit", "coherence-limit", 1.0)
     H = frf(model, sp.f_hz, sp.outputs, inputs=Sq.names).H
@@ -188,3 +189,26 @@ def test_batched_rows_report_invalid_and_unstable_rows(paper):
     unstable = evaluate_rows(paper, ["k_56_x"], np.array([[1.0e7], [2.0e5]]), speed_kmh=200)
     assert isinstance(unstable[0], ridecore.RideMetrics)
     assert isinstance(unstable[1], ridecore.UnstableSystemError)
+
+
+@pytest.mark.parametrize("a", [0.0, -2.0, 1.5])
+def test_comfort_quadrature_integrates_power_laws(a):
+    """Simpson's rule in ln f on the default grid: ∫ f^a df over the band range and
+    over the whole grid against the closed form."""
+    from ridecore._evaluate import _quadrature
+
+    key = (1.0, 80.0, DEFAULT_N_FREQ)
+    Q = _quadrature(key)
+    f = Q.f
+    lo = float(Q.bands.lower_hz[0])
+    hi = float(f[-1])
+
+    def exact(x0, x1):
+        return math.log(x1 / x0) if a == -1 else (x1 ** (a + 1) - x0 ** (a + 1)) / (a + 1)
+
+    # Simpson's relative error is about h^4 (a + 1)^4 / 180 with g = f^(a+1) in u = ln f:
+    # band segment h = ln(100)/~245 -> <= 2e-8 for |a + 1| <= 2.5, hence 1e-7; the
+    # half-density low segment (h ~ 0.045) -> <= 1e-6 on its share, hence 1e-6 overall
+    assert Q.plain(f**a) == pytest.approx(exact(lo, hi), rel=1e-7)
+    assert float(Q.variance(f**a)) == pytest.approx(exact(f[0], hi), rel=1e-6)
+    assert lo in f  # the band edge is a node: no interpolation at the integral's limit
