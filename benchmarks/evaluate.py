@@ -123,9 +123,9 @@ def main(argv=None):
     print(f"   speed-up 2 vs 1: {rates[2] / rates[1]:.2f} (parallel efficiency {rates[2] / rates[1] / 2:.0%})")
 
     print("\n4. a_v error against a 20 000-point reference")
-    ref = ridecore.evaluate(d, n_freq=20000).a_v
+    ref = ridecore.evaluate(d, n_freq=20001).a_v
     conv = []
-    for n in (150, 200, 300, 400, 500, 600, 800, 1200, 2000):
+    for n in (150, 200, 250, 300, 400, 600, 1200):
         e = abs(ridecore.evaluate(d, n_freq=n).a_v / ref - 1)
         conv.append((n, e))
         print(f"   n_freq {n:6d}   rel error {e:.2e}")
