@@ -48,6 +48,7 @@ __all__ = [
     "COMPONENTS",
     "parameter_units",
     "parameter_kinds",
+    "check_parameter",
 ]
 
 #: kinds whose value must be strictly positive
@@ -62,19 +63,26 @@ def _p(unit: str, kind: str):
     return field(metadata={"unit": unit, "kind": kind})
 
 
+def check_value(name: str, value: float, unit: str, kind: str) -> float:
+    """The check of one parameter value by its kind (see POSITIVE_KINDS)."""
+    if kind in POSITIVE_KINDS:
+        return check_positive(value, name, unit)
+    if kind in NONNEGATIVE_KINDS:
+        return check_nonnegative(value, name, unit)
+    return check_finite(value, name, unit)
+
+
+def check_parameter(name: str, value: float) -> float:
+    """``value`` as float if it is acceptable for parameter ``name``, else ParameterError."""
+    return check_value(name, value, _UNITS[name], _KINDS[name])
+
+
 class _Component:
     """Mixin: validate every field against its kind after construction."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            unit, kind = f.metadata["unit"], f.metadata["kind"]
-            value = getattr(self, f.name)
-            if kind in POSITIVE_KINDS:
-                check_positive(value, f.name, unit)
-            elif kind in NONNEGATIVE_KINDS:
-                check_nonnegative(value, f.name, unit)
-            else:
-                check_finite(value, f.name, unit)
+            check_value(f.name, getattr(self, f.name), f.metadata["unit"], f.metadata["kind"])
 
     @classmethod
     def from_parameters(cls, values: dict[str, float]):
@@ -309,3 +317,7 @@ def parameter_units() -> dict[str, str]:
 
 def parameter_kinds() -> dict[str, str]:
     return {f.name: f.metadata["kind"] for c in COMPONENTS for f in dataclasses.fields(c)}
+
+
+_UNITS = parameter_units()
+_KINDS = parameter_kinds()

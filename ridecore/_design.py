@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
-from ._components import COMPONENTS, parameter_units
+from ._components import COMPONENTS, check_parameter, parameter_units
 from ._validation import (
     ParameterError,
     check_choice,
@@ -180,7 +180,7 @@ class Design:
         for key, value in overrides.items():
             check_name(key, params)
             old = params[key]
-            v = check_finite(value, key, old.unit)
+            v = check_parameter(key, value)  # the rest of the design is already valid
             params[key] = Parameter(key, v, old.unit, source)
         return _make_design(
             name or f"{self.name}*",
@@ -189,6 +189,7 @@ class Design:
             self.settings,
             base=self.name,
             path=None,
+            validate=False,
         )
 
     def with_settings(self, **changes) -> Design:
@@ -356,7 +357,7 @@ def _entry(entry, key: str, unit: str, path: Path) -> tuple[float, str, str]:
     return value, unit, str(entry["source"])
 
 
-def _make_design(name, description, params, settings, *, base, path) -> Design:
+def _make_design(name, description, params, settings, *, base, path, validate=True) -> Design:
     design = Design(
         name=name,
         description=description,
@@ -365,5 +366,6 @@ def _make_design(name, description, params, settings, *, base, path) -> Design:
         base=base,
         path=path,
     )
-    design.components()  # validates every value against its kind (positivity, ...)
+    if validate:
+        design.components()  # validates every value against its kind (positivity, ...)
     return design

@@ -83,17 +83,19 @@ class FrfResult:
         return self.H[..., list(self.outputs).index(check_name(name, self.outputs, "output")), :]
 
 
+def _solve_mass(M: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """M^-1 X; lumped bodies give a diagonal mass matrix, where it is a row scaling."""
+    d = np.diagonal(M, axis1=-2, axis2=-1)
+    if np.count_nonzero(M) == np.count_nonzero(d):
+        return X / d[..., :, None]
+    return np.linalg.solve(M, X)
+
+
 def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     """First-order state matrix A (..., 2n, 2n) for the state (q, q')."""
     n = M.shape[-1]
-    d = np.diagonal(M, axis1=-2, axis2=-1)
-    if np.array_equal(M, d[..., :, None] * np.eye(n)):
-        # lumped bodies give a diagonal mass matrix: M^-1 X is a row scaling
-        MK = K / d[..., :, None]
-        MC = C / d[..., :, None]
-    else:
-        MK = np.linalg.solve(M, K)
-        MC = np.linalg.solve(M, C)
+    MK = _solve_mass(M, K)
+    MC = _solve_mass(M, C)
     batch = M.shape[:-2]
     A = np.zeros(batch + (2 * n, 2 * n))
     A[..., :n, n:] = np.eye(n)
@@ -198,7 +200,7 @@ def modal_factors(M, C, K, Bk, Bc, S, speed_m_s=None):
     lam, V = np.linalg.eig(A)
     check_stability(lam, speed_m_s)
     n_in = Bk.shape[-1]
-    MB = np.linalg.solve(M, np.concatenate([Bk, Bc], axis=-1))
+    MB = _solve_mass(M, np.concatenate([Bk, Bc], axis=-1))
     two_n = 2 * n
     # one LU of V for the input projections and V^-1 itself (for the condition number)
     rhs = np.zeros(M.shape[:-2] + (two_n, 2 * n_in + two_n), dtype=complex)
