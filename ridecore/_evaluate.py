@@ -31,7 +31,7 @@ from . import iso2631
 from ._design import Design, load_design
 from ._frf import frf
 from ._model import build_human_model, build_model, kmh_to_m_s
-from ._response import lagged_response
+from ._response import lagged_psd, lagged_response
 from ._static import static_elongations
 from ._validation import ParameterError, check_choice, check_positive
 from .track import input_spectral_matrix
@@ -251,8 +251,7 @@ class RideSpectra:
 
     def __post_init__(self):
         if self.P_disp is None:
-            T = self.He @ self.B
-            object.__setattr__(self, "P_disp", np.einsum("fok,fok->fo", T, np.conj(self.He)).real)
+            object.__setattr__(self, "P_disp", lagged_psd(self.He, self.B))
 
     def cross(self, a: str, b: str) -> np.ndarray:
         """Displacement cross-spectrum S_ab (n_freq,) complex, m^2/Hz."""
@@ -393,8 +392,7 @@ def ride_spectra_batch(
     Sq = _input_psd(s.track if track is None else track, f_key, V, tuple(model.wheelset_x_m),
                     s.lateral_cross, s.vertical_cross, s.gamma_max)
     He, B = lagged_response(model, f, outputs, Sq)
-    T = He @ B
-    P = np.einsum("...fok,...fok->...fo", T, np.conj(He)).real
+    P = lagged_psd(He, B)
     counts = dict(model.dof_counts)
     ws = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
     static = static_elongations(model, ws)  # (B, n_el)

@@ -21,7 +21,7 @@ import numpy as np
 
 from ._frf import _direct, coupling_blocks, modal_factors
 
-__all__ = ["lagged_response", "lagged_response_spectra", "lag_factors"]
+__all__ = ["lagged_response", "lagged_response_spectra", "lagged_psd", "lag_factors"]
 
 
 def _per_wheelset(R: np.ndarray, n_w: int) -> np.ndarray:
@@ -92,12 +92,41 @@ def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarra
         lam, L, Rk, Rc = factors
         two_n = lam.shape[-1]
         # sum over wheelsets as one GEMM: (2n*4, n_w) @ (n_w, n_freq) -> (2n, 4, n_freq)
-        Reff = (_per_wheelset(Rk, n_w) @ pT).reshape(batch + (two_n, 4, f.size))
+        # pT is shared by every design: one 2-D GEMM over the flattened batch
+        shape = batch + (two_n, 4, f.size)
+        Reff = (_per_wheelset(Rk, n_w).reshape(-1, n_w) @ pT).reshape(shape)
         if np.any(Bcb):
-            Reff = Reff + (1j * w) * (_per_wheelset(Rc, n_w) @ pT).reshape(batch + (two_n, 4, f.size))
+            Reff = Reff + (1j * w) * (_per_wheelset(Rc, n_w).reshape(-1, n_w) @ pT).reshape(shape)
         g = 1.0 / ((1j * w) - lam[..., :, None])  # (..., 2n, n_freq)
         X = (Reff * g[..., :, None, :]).reshape(batch + (two_n, 4 * f.size))
         # output product as one GEMM per design: (n_out, 2n) @ (2n, 4 * n_freq)
         He += (L @ X).reshape(batch + (n_out, 4, f.size))
     # public layout: frequency first, matrix axes last (a view, no copy)
     return np.moveaxis(He, -1, -3), B
+
+
+def lagged_psd(He: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Diagonal of S_yy = He B He^H: PSDs (..., n_freq, n_out), m^2/Hz.
+
+    With B of the form built by :func:`lag_factors` (left/right pairs with equal
+    auto-spectra, vertical and lateral uncorrelated) the quadratic form is summed
+    in closed form, S_oo = B_zz(|h_0|^2 + |h_1|^2) + 2 B_zz'(Re h_0 h_1*) + (same
+    for the lateral pair), elementwise; otherwise by the general product.
+    """
+    structured = (
+        np.array_equal(B[:, 0, 0], B[:, 1, 1]) and np.array_equal(B[:, 2, 2], B[:, 3, 3])
+        and not np.any(B[:, :2, 2:]) and not np.any(B[:, 2:, :2])
+        and np.array_equal(B[:, 0, 1], B[:, 1, 0]) and np.array_equal(B[:, 2, 3], B[:, 3, 2])
+    )
+    if not structured:
+        return np.einsum("...fok,fkl,...fol->...fo", He, B, np.conj(He)).real
+    h = He
+    a2 = h.real**2 + h.imag**2  # |h_k|^2, (..., n_freq, n_out, 4)
+
+    def re_cross(i, j):
+        return h[..., i].real * h[..., j].real + h[..., i].imag * h[..., j].imag
+
+    return (
+        B[:, None, 0, 0] * (a2[..., 0] + a2[..., 1]) + 2.0 * B[:, None, 0, 1] * re_cross(0, 1)
+        + B[:, None, 2, 2] * (a2[..., 2] + a2[..., 3]) + 2.0 * B[:, None, 2, 3] * re_cross(2, 3)
+    )

@@ -212,3 +212,17 @@ def test_comfort_quadrature_integrates_power_laws(a):
     assert Q.plain(f**a) == pytest.approx(exact(lo, hi), rel=1e-7)
     assert float(Q.variance(f**a)) == pytest.approx(exact(f[0], hi), rel=1e-6)
     assert lo in f  # the band edge is a node: no interpolation at the integral's limit
+
+
+def test_closed_form_psd_equals_the_general_quadratic_form(paper):
+    """lagged_psd's elementwise sum == diag(He B He^H) (and the general branch)."""
+    from ridecore._response import lagged_psd
+
+    sp = ride_spectra(paper)
+    ref = np.einsum("fok,fkl,fol->fo", sp.He, sp.B, np.conj(sp.He)).real
+    # 1e-13 of the largest PSD: the same products summed in another order
+    assert np.abs(sp.P_disp - ref).max() <= 1e-13 * np.abs(ref).max()
+    B = sp.B.copy()
+    B[:, 0, 2] = B[:, 2, 0] = 0.1 * B[:, 0, 0]  # not the lag structure: general branch
+    ref2 = np.einsum("fok,fkl,fol->fo", sp.He, B, np.conj(sp.He)).real
+    assert np.abs(lagged_psd(sp.He, B) - ref2).max() <= 1e-13 * np.abs(ref2).max()
