@@ -68,6 +68,9 @@ PAPER_REPORTED = {
     "comfort": "uncomfortable",
     "vsth_peak_hz": 4.5,
     "vbth_peak_hz": 4.3,
+    # exposure statements of the Numerical results section (weighted bands, Figs 10-11)
+    "exposure_z_hz": {"1h": "none", "2.5h": "~5-6.5, 8", "4h": "~4-9", "8h": "~3-18"},
+    "exposure_y_hz": {"1h": "~3.25-3.5", "2.5h": "~3.25-3.5", "4h": "~3.25-3.5", "8h": "~3.25-3.5"},
 }
 
 _ACC_OUTPUTS = ("seat_z", "seat_y", "backrest_z", "head_z", "floor_z", "floor_y")

@@ -134,12 +134,15 @@ def _print_table(design, m, mode_list, hunt, out) -> None:
         if paper:
             line += f" {_fmt(theirs):>14s}"
         print(line)
-    for t, hz in m.exposure_z_hz.items():
-        if hz:
-            print(f"  vertical outside {t} boundary: {min(hz):g}-{max(hz):g} Hz")
-    for t, hz in m.exposure_y_hz.items():
-        if hz:
-            print(f"  lateral outside {t} boundary: {min(hz):g}-{max(hz):g} Hz")
+    for axis, word in (("z", "vertical"), ("y", "lateral")):
+        ours = getattr(m, f"exposure_{axis}_hz")
+        theirs = PAPER_REPORTED[f"exposure_{axis}_hz"]
+        for t, hz in ours.items():
+            band = f"{min(hz):g}-{max(hz):g}" if hz else "none"
+            line = f"  {word + ' bands outside ' + t + ' ' + m.exposure_boundary:38s} {'Hz':6s} {band:>14s}"
+            if paper:
+                line += f" {theirs.get(t, '-'):>14s}"
+            print(line)
     for a in m.adjustments:
         print(f"  note: {a}")
     if paper:
