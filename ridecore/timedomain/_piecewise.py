@@ -247,7 +247,6 @@ class _SetSteps:
         self.J = np.stack([s.row[ss.index] for s in stops])  # (n_stop, n_q)
         self.c = np.array([s.clearance_m for s in stops])
         self.dk = np.array([s.k_extra_N_m for s in stops])
-        self.Minv = np.linalg.inv(ss.M)
         self.h = h
         self.nq = nq
         self._cache: dict[tuple[bytes, int], tuple] = {}
@@ -261,8 +260,11 @@ class _SetSteps:
             b = np.zeros(A.shape[0])
             if mask.any():
                 Jm, dkm, cm = self.J[mask], self.dk[mask], self.c[mask]
-                A[nq:, :nq] -= self.Minv @ (Jm.T @ (dkm[:, None] * Jm))
-                b[nq:] = -self.Minv @ (Jm.T @ (dkm * cm))
+                # M^-1 of the stop stiffness and force, by one solve (never an inverse)
+                rhs = np.column_stack([Jm.T @ (dkm[:, None] * Jm), Jm.T @ (dkm * cm)])
+                sol = np.linalg.solve(ss.M, rhs)
+                A[nq:, :nq] -= sol[:, :nq]
+                b[nq:] = -sol[:, nq]
             Bx = np.concatenate([ss.B, b[:, None]], axis=1)  # constant force as input "1"
             Phi, G0, G1 = foh_discretise(A, Bx, self.h / n_sub)
             hit = (Phi, G0[:, :-1], G1[:, :-1], G0[:, -1] + G1[:, -1])
