@@ -631,10 +631,10 @@ def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, expo
         return {f"{t:g}h": [float(x) for x in hz] for t, hz in zip(e.exposures_h, e.exceeding_hz)}
 
     t_lo, t_hi = TRANSMISSIBILITY_RANGE_HZ
-    vsth = np.abs(sp.transmissibility("head_z", "seat_z"))
-    vbth = np.abs(sp.transmissibility("head_z", "backrest_z"))
-    vsth_f, vsth_p = _peak(f, vsth, t_lo, t_hi)
-    vbth_f, vbth_p = _peak(f, vbth, t_lo, t_hi)
+    vsth = sp.transmissibility("head_z", "seat_z")
+    vbth = sp.transmissibility("head_z", "backrest_z")
+    vsth_f, vsth_p = _peak(f, np.abs(vsth), t_lo, t_hi)
+    vbth_f, vbth_p = _peak(f, np.abs(vbth), t_lo, t_hi)
     Hh = _rigid_seat_frf(_human_key(design), f_key)
     together = np.abs(Hh[:, 0] + Hh[:, 1])  # seat and backrest moving together
     vr_f, vr_p = _peak(f, together, t_lo, t_hi)
@@ -713,7 +713,7 @@ def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, expo
         band_rms_y=by,
         weighted_z=wz_b,
         weighted_y=wy_b,
-        vsth=sp.transmissibility("head_z", "seat_z"),
-        vbth=sp.transmissibility("head_z", "backrest_z"),
+        vsth=vsth,
+        vbth=vbth,
         vsth_rigid=Hh[:, 0] + Hh[:, 1],
     )
