@@ -105,26 +105,43 @@ class ParametricMatrices:
     coefs: Mapping[str, tuple[Coef, ...]]
     labels: Mapping[str, tuple[str, ...]]
 
+    def __post_init__(self) -> None:
+        # the bases are sparse (a spring couples a few DoF): keep, per matrix, the
+        # union of the entries any term touches, so a recombination reads
+        # (n_terms, nnz) numbers and not (n_terms, rows, cols)
+        packed = {}
+        for name, basis in self.bases.items():
+            flat = basis.reshape(basis.shape[0], -1)
+            nz = np.flatnonzero(np.any(flat != 0.0, axis=0))
+            packed[name] = (nz, np.ascontiguousarray(flat[:, nz]))
+        object.__setattr__(self, "_packed", packed)
+
     def evaluate(self, values: Mapping[str, np.ndarray], speed_m_s) -> dict[str, np.ndarray]:
         """The matrices for parameter ``values`` (scalars, or arrays of shape (B,)).
 
         Returns arrays of shape (..., rows, cols), the batch shape being that of
-        the broadcast parameter values.
+        the broadcast parameter values.  Equal to Σ_e coef_e B_e: the sum runs over
+        the nonzero entries of the bases only.
         """
         coefs = {name: [f(values, speed_m_s) for f in self.coefs[name]] for name in self.bases}
+        out = {}
         if all(isinstance(c, float | int) for cs in coefs.values() for c in cs):
             # one design (the common case): plain float vectors, no broadcasting
-            return {
-                name: np.tensordot(np.array(coefs[name], dtype=float), basis, axes=(0, 0))
-                for name, basis in self.bases.items()
-            }
+            for name, basis in self.bases.items():
+                nz, packed = self._packed[name]
+                m = np.zeros(basis.shape[1] * basis.shape[2])
+                m[nz] = np.array(coefs[name], dtype=float) @ packed
+                out[name] = m.reshape(basis.shape[1:])
+            return out
         coefs = {name: [np.asarray(c, dtype=float) for c in cs] for name, cs in coefs.items()}
         # one batch shape for every matrix, even those no batched parameter touches
         batch = np.broadcast_shapes(*(c.shape for cs in coefs.values() for c in cs))
-        out = {}
         for name, basis in self.bases.items():
+            nz, packed = self._packed[name]
             c = np.stack([np.broadcast_to(x, batch) for x in coefs[name]], axis=-1)
-            out[name] = np.tensordot(c, basis, axes=(-1, 0))  # (..., rows, cols)
+            m = np.zeros(batch + (basis.shape[1] * basis.shape[2],))
+            m[..., nz] = c @ packed
+            out[name] = m.reshape(batch + basis.shape[1:])  # (..., rows, cols)
         return out
 
 

@@ -31,6 +31,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import get_lapack_funcs
 from scipy.sparse.csgraph import connected_components
 
 from ._validation import ParameterError, UnstableSystemError, check_name
@@ -119,11 +120,10 @@ def check_stability(lam: np.ndarray, speed_m_s: float | None = None) -> None:
 
 
 def _nonzero_pattern(X: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Boolean (n, n) pattern of X (..., n, n), relative to sqrt(scale_i scale_j)."""
-    ref = np.sqrt(np.abs(scale)[..., :, None] * np.abs(scale)[..., None, :])
-    absX = np.abs(X)
-    tiny = np.where(ref > 0, 1e-12 * ref, 0.0)
-    pat = absX > tiny
+    """Boolean (n, n) pattern of X (..., n, n): |X_ij| > 1e-12 sqrt(|scale_i scale_j|)
+    (any nonzero entry where that reference is zero), over every design of a batch."""
+    sd = np.sqrt(np.abs(scale))
+    pat = np.abs(X) > 1e-12 * (sd[..., :, None] * sd[..., None, :])
     return np.any(pat, axis=tuple(range(X.ndim - 2))) if X.ndim > 2 else pat
 
 
@@ -159,13 +159,12 @@ def coupling_blocks(
     pattern = pattern | pattern.T
     labels = _components_of(pattern.tobytes(), n)
     Bany = np.abs(B).reshape(-1, n, B.shape[-1]).max(axis=(0, 2)) > 0
-    Sany = np.any(np.abs(S) > 0, axis=0)
-    blocks = []
-    for c in range(int(labels.max()) + 1):
-        idx = np.flatnonzero(labels == c)
-        if Bany[idx].any() and Sany[idx].any():
-            blocks.append(idx)
-    return blocks
+    Sany = np.any(S != 0, axis=0)
+    reached = np.zeros(int(labels.max()) + 1, dtype=bool)
+    observed = reached.copy()
+    reached[labels[Bany]] = True
+    observed[labels[Sany]] = True
+    return [np.flatnonzero(labels == c) for c in np.flatnonzero(reached & observed)]
 
 
 def _freqs(f_hz) -> np.ndarray:
@@ -189,29 +188,65 @@ def _direct(M, C, K, Bk, Bc, S, w) -> np.ndarray:
     return S @ X
 
 
+@functools.lru_cache(maxsize=4)
+def _lu_routines(dtype_char: str):
+    """LAPACK getrf, getrs, gecon for one dtype (scipy.linalg.lapack)."""
+    return get_lapack_funcs(("getrf", "getrs", "gecon"), (np.empty(0, dtype=dtype_char),))
+
+
+def _project(V: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(V^-1 rhs, 1-norm condition estimate of V) for V (..., m, m), rhs (..., m, k).
+
+    One LU factorisation per matrix (LAPACK getrf), the solve from it (getrs)
+    and the condition estimate from it (gecon: Hager's method as refined by
+    Higham, ACM TOMS 14 (1988) 381; a lower bound of ||V||_1 ||V^-1||_1, in
+    practice within a factor of 3).  Forming V^-1 only for its norm would cost
+    three times the factorisation.  A singular V gives an infinite condition.
+    """
+    getrf, getrs, gecon = _lu_routines(np.result_type(V.dtype, rhs.dtype).char)
+    m, k = V.shape[-1], rhs.shape[-1]
+
+    def one(Vb, Rb):
+        lu, piv, info = getrf(Vb)
+        if info != 0:  # exactly singular: infinite condition, the caller solves directly
+            return None, np.inf
+        rcond, _ = gecon(lu, np.abs(Vb).sum(axis=0).max(), norm="1")
+        X, _ = getrs(lu, piv, Rb)
+        return X, (1.0 / rcond if rcond > 0 else np.inf)
+
+    if V.ndim == 2 and rhs.ndim == 2:  # one design: no batch bookkeeping
+        X, cond = one(V, rhs)
+        return (np.full((m, k), np.nan, dtype=complex) if X is None else X), np.asarray(cond)
+    Vf = V.reshape(-1, m, m)
+    Rf = np.broadcast_to(rhs, V.shape[:-2] + (m, k)).reshape(-1, m, k)
+    X = np.full(Rf.shape, np.nan, dtype=np.result_type(V.dtype, rhs.dtype))
+    cond = np.empty(Vf.shape[0])
+    for b in range(Vf.shape[0]):
+        Xb, cond[b] = one(Vf[b], Rf[b])
+        if Xb is not None:
+            X[b] = Xb
+    return X.reshape(V.shape[:-2] + (m, k)), cond.reshape(V.shape[:-2])
+
+
 def modal_factors(M, C, K, Bk, Bc, S, speed_m_s=None):
     """Modal factors of one block, or None if its eigenvectors are ill-conditioned.
 
     Returns (lam (..., 2n), L (..., n_out, 2n), Rk (..., 2n, n_in), Rc (..., 2n, n_in))
-    with H(w) = L diag(1/(iw - lam)) (Rk + iw Rc).  Raises UnstableSystemError.
+    with H(w) = L diag(1/(iw - lam)) (Rk + iw Rc), where L = S V_q (the
+    displacement rows of the eigenvectors V) and [Rk Rc] = V^-1 [0; M^-1 [Bk Bc]].
+    Raises UnstableSystemError.
     """
     n = M.shape[-1]
     A = state_matrix(M, C, K)
     lam, V = np.linalg.eig(A)
     check_stability(lam, speed_m_s)
     n_in = Bk.shape[-1]
-    MB = _solve_mass(M, np.concatenate([Bk, Bc], axis=-1))
-    two_n = 2 * n
-    # one LU of V for the input projections and V^-1 itself (for the condition number)
-    rhs = np.zeros(M.shape[:-2] + (two_n, 2 * n_in + two_n), dtype=complex)
-    rhs[..., n:, : 2 * n_in] = MB
-    rhs[..., :, 2 * n_in :] = np.eye(two_n)
-    X = np.linalg.solve(V, rhs)
-    Vinv = X[..., 2 * n_in :]
-    cond1 = np.abs(V).sum(axis=-2).max(axis=-1) * np.abs(Vinv).sum(axis=-2).max(axis=-1)
+    rhs = np.zeros(M.shape[:-2] + (2 * n, n_in + Bc.shape[-1]))
+    rhs[..., n:, :] = _solve_mass(M, np.concatenate([Bk, Bc], axis=-1))
+    X, cond1 = _project(V, rhs)
     if np.any(cond1 > MAX_EIGVEC_COND):
         return None
-    Rk, Rc = X[..., :n_in], X[..., n_in : 2 * n_in]  # (..., 2n, n_in)
+    Rk, Rc = X[..., :n_in], X[..., n_in:]  # (..., 2n, n_in); Rc has Bc's columns (may be 0)
     L = S @ V[..., :n, :]  # (..., n_out, 2n)
     return lam, L, Rk, Rc
 

@@ -11,8 +11,17 @@ with B (4, 4) the left/right spectra of one wheelset.  Then
 
 and in modal form H_e(w) = L diag(1/(iw - lam)) sum_w p_w (Rk + iw Rc)_w, so
 the n_in = 16 input columns collapse to 4 before the output product: the cost
-falls by the number of wheelsets.  Equal to the general H S_qq H^H to round-off
-(tests/test_response.py).
+falls by the number of wheelsets.
+
+The left and right rails are statistically alike (equal auto-spectra, real
+cross-spectra), so B(f) = V diag(s(f)) V^T with the *frequency-independent*
+orthonormal V of the sum and difference inputs, (z_L + z_R)/sqrt2,
+(z_L - z_R)/sqrt2, (y_L + y_R)/sqrt2, (y_L - y_R)/sqrt2, and s >= 0 their spectra
+(B_zz +- B_zz', B_yy +- B_yy').  H_e is formed along these directions: S_yy =
+H_e diag(s) H_e^H, each PSD a sum of four squared moduli, and a decoupled block
+that none of the inputs along a direction can reach (its input matrix is
+orthogonal to it, found from the model) carries no product along it.  Equal to
+the general H S_qq H^H to round-off (tests/test_evaluate.py).
 """
 
 from __future__ import annotations
@@ -21,17 +30,61 @@ import numpy as np
 
 from ._frf import _direct, coupling_blocks, modal_factors
 
-__all__ = ["lagged_response", "lagged_response_spectra", "lagged_psd", "lag_factors"]
+__all__ = [
+    "lagged_response",
+    "lagged_response_spectra",
+    "lagged_psd",
+    "lag_factors",
+    "rail_response",
+    "INPUT_DIRECTIONS",
+]
+
+#: the sum and difference directions of one wheelset's rail inputs
+#: (z_L, z_R, y_L, y_R): columns of V, orthonormal
+INPUT_DIRECTIONS = np.array(
+    [[1.0, 1.0, 0.0, 0.0], [1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 1.0], [0.0, 0.0, 1.0, -1.0]]
+).T / np.sqrt(2.0)
+INPUT_DIRECTIONS.flags.writeable = False
+#: a block's input matrix along a direction below this fraction of its largest
+#: component is round-off (mirror-image left/right terms cancel to ~1e-16): that
+#: direction does not reach the block
+INPUT_REACH_RTOL = 1e-12
 
 
-def _per_wheelset(R: np.ndarray, n_w: int) -> np.ndarray:
-    """(..., 2n, n_w*4) input columns ordered (wheelset, rail input) -> (..., 2n*4, n_w)."""
+def _per_wheelset(R: np.ndarray, n_w: int, r: int = 4) -> np.ndarray:
+    """(..., 2n, n_w*r) input columns ordered (wheelset, input) -> (..., 2n*r, n_w)."""
     lead, two_n = R.shape[:-2], R.shape[-2]
-    return np.swapaxes(R.reshape(lead + (two_n, n_w, 4)), -1, -2).reshape(lead + (two_n * 4, n_w))
+    return np.swapaxes(R.reshape(lead + (two_n, n_w, r)), -1, -2).reshape(lead + (two_n * r, n_w))
+
+
+#: lag factors (and direction spectra) of the latest input spectral matrices, keyed
+#: by identity: a study reuses one cached InputPSD for thousands of designs; the
+#: entry holds the object, so its id cannot be reused while cached
+_LAG_CACHE: dict[int, tuple] = {}
+
+
+def _cached_factors(inputs) -> tuple:
+    """(p, B, names, s) of an InputPSD, read-only arrays, cached per object."""
+    hit = _LAG_CACHE.get(id(inputs))
+    if hit is not None and hit[0] is inputs:
+        return hit[1]
+    p, B, names = _lag_factors(inputs)
+    out = (p, B, names, input_spectra(B))
+    for a in (p, B, out[3]):
+        a.flags.writeable = False
+    if len(_LAG_CACHE) >= 16:
+        _LAG_CACHE.pop(next(iter(_LAG_CACHE)))
+    _LAG_CACHE[id(inputs)] = (inputs, out)
+    return out
 
 
 def lag_factors(inputs) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
-    """(p (n_freq, n_w), B (n_freq, 4, 4), names per wheelset) of an InputPSD."""
+    """(p (n_freq, n_w), B (n_freq, 4, 4), names per wheelset) of an InputPSD.
+    Read-only arrays, cached per InputPSD object."""
+    return _cached_factors(inputs)[:3]
+
+
+def _lag_factors(inputs):
     f = inputs.f_hz
     w = 2 * np.pi * f
     p = np.exp(-1j * w[:, None] * np.asarray(inputs.lags_s)[None, :])
@@ -47,6 +100,19 @@ def lag_factors(inputs) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
     return p, B, names
 
 
+def input_spectra(B: np.ndarray) -> np.ndarray:
+    """s (n_freq, 4): the spectra along INPUT_DIRECTIONS, with B = V diag(s) V^T.
+
+    Raises ValueError if B (n_freq, 4, 4) does not have the left/right structure
+    of :func:`lag_factors` (equal left and right auto-spectra, real symmetric
+    cross-spectra, vertical and lateral uncorrelated)."""
+    V = INPUT_DIRECTIONS
+    s = np.einsum("mi,fij,mj->fm", V.T, B, V.T)
+    if not np.allclose(V @ (s[:, :, None] * V.T), B, rtol=0.0, atol=1e-12 * np.abs(B).max()):
+        raise ValueError("B: expected the left/right structure of lag_factors (B = V diag(s) V^T)")
+    return s
+
+
 def lagged_response_spectra(model, f_hz, outputs, inputs) -> np.ndarray:
     """Displacement spectral matrix S_yy (n_freq, n_out, n_out), m^2/Hz one-sided.
 
@@ -57,76 +123,118 @@ def lagged_response_spectra(model, f_hz, outputs, inputs) -> np.ndarray:
     return He @ B @ np.conj(np.swapaxes(He, -1, -2))
 
 
-def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]:
-    """(H_e (..., n_freq, n_out, 4), B (n_freq, 4, 4)) with S_yy = H_e B H_e^H.
+def _mode_response(lam: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """g = 1 / (i w - lam), (..., 2n, n_freq), from real arithmetic: the conjugate
+    over the squared modulus (a complex division costs several times more)."""
+    re = -lam.real[..., :, None]
+    im = w - lam.imag[..., :, None]
+    den = re * re + im * im
+    g = np.empty(den.shape, dtype=complex)
+    g.real = re / den
+    g.imag = -im / den
+    return g
 
-    H_e is the displacement response (m/m) to the leading wheelset's four rail
-    inputs with every trailing wheelset seeing them delayed; B their one-sided
-    spectral matrix, m^2/Hz.  The model may be batched (leading axes of M, C, K,
-    Kq, Cq): H_e then carries the same leading axes.
+
+def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]:
+    """(H_e (..., n_freq, n_out, 4), B_e (n_freq, 4, 4)) with S_yy = H_e B_e H_e^H.
+
+    H_e is the displacement response (m/m) to the leading wheelset's rail inputs
+    along INPUT_DIRECTIONS (sum and difference of left and right, vertical then
+    lateral), every trailing wheelset seeing them delayed; B_e = diag(s), their
+    one-sided spectra, m^2/Hz (:func:`input_spectra`).  The response to the four
+    rail inputs (z_L, z_R, y_L, y_R) is H_e V^T (:func:`rail_response`).  The
+    model may be batched (leading axes of M, C, K, Kq, Cq): H_e then carries the
+    same leading axes.
     """
+    He, s = _lagged(model, f_hz, outputs, inputs)
+    B_e = np.zeros(s.shape + (4,))
+    idx = np.arange(4)
+    B_e[:, idx, idx] = s
+    return He, B_e
+
+
+def rail_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]:
+    """(H (..., n_freq, n_out, 4), B (n_freq, 4, 4)): the response of
+    :func:`lagged_response` to the leading wheelset's four rail inputs
+    (z_L, z_R, y_L, y_R, each trailing wheelset seeing them delayed) and their
+    spectral matrix from :func:`lag_factors`."""
+    He, _ = _lagged(model, f_hz, outputs, inputs)
+    return He @ INPUT_DIRECTIONS.T, lag_factors(inputs)[1]
+
+
+def _lagged(model, f_hz, outputs, inputs):
+    """(H_e (..., n_freq, n_out, 4) along INPUT_DIRECTIONS, s (n_freq, 4))."""
     f = np.asarray(f_hz, dtype=float)
     if f.shape != inputs.f_hz.shape or not np.array_equal(f, inputs.f_hz):
         raise ValueError("f_hz must be the grid of the input spectral matrix")
     w = 2 * np.pi * f
-    p, B, per_w = lag_factors(inputs)
+    p, B, per_w, s = _cached_factors(inputs)
     n_w = p.shape[1]
     cols = np.array([[model.inputs.index(n) for n in names] for names in per_w])  # (n_w, 4)
     S = model.output_rows(outputs)
-    Bk = model.Kq[..., :, cols.ravel()]
-    Bc = model.Cq[..., :, cols.ravel()]
+    # input columns along the directions: (..., n_dof, n_w, 4) @ V
+    V = INPUT_DIRECTIONS
+    Bk = model.Kq[..., :, cols.ravel()].reshape(model.Kq.shape[:-1] + (n_w, 4)) @ V
+    Bc = model.Cq[..., :, cols.ravel()].reshape(model.Cq.shape[:-1] + (n_w, 4)) @ V
     batch = model.M.shape[:-2]
     n_out = S.shape[0]
     # frequency-last layout inside the loop so every product is one contiguous GEMM
     He = np.zeros(batch + (n_out, 4, f.size), dtype=complex)
     pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
-    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([Bk, Bc], -1), S):
+    flat = (lambda X: X.reshape(X.shape[:-2] + (-1,)))
+    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([flat(Bk), flat(Bc)], -1), S):
+        # the directions that reach this block (over every wheelset and design)
+        size = np.abs(np.concatenate([Bk[..., idx, :, :], Bc[..., idx, :, :]], axis=-3))
+        size = size.reshape(-1, 4).max(axis=0)
+        dirs = np.flatnonzero(size > INPUT_REACH_RTOL * size.max())
+        r = dirs.size
+        rows = np.flatnonzero(np.any(S[:, idx] != 0.0, axis=1))  # the outputs this block moves
         sub = np.ix_(idx, idx)
         Mb, Cb, Kb = model.M[..., sub[0], sub[1]], model.C[..., sub[0], sub[1]], model.K[..., sub[0], sub[1]]
-        Bkb, Bcb, Sb = Bk[..., idx, :], Bc[..., idx, :], S[:, idx]
-        factors = modal_factors(Mb, Cb, Kb, Bkb, Bcb, Sb, model.speed_m_s)
+        Sb = S[np.ix_(rows, idx)]
+        Bkr = flat(Bk[..., idx, :, :][..., dirs])  # (..., n_b, n_w * r), ordered (wheelset, direction)
+        Bcr = flat(Bc[..., idx, :, :][..., dirs])
+        damped = bool(np.any(Bcr))
+        factors = modal_factors(Mb, Cb, Kb, Bkr, Bcr if damped else Bcr[..., :0], Sb, model.speed_m_s)
         if factors is None:  # ill-conditioned eigenvectors: direct solve of this block
-            Hb = _direct(Mb, Cb, Kb, Bkb, Bcb, Sb, w).reshape(batch + (f.size, n_out, n_w, 4))
-            He += np.einsum("fw,...fowk->...okf", p, Hb, optimize=True)
+            Hb = _direct(Mb, Cb, Kb, Bkr, Bcr, Sb, w).reshape(batch + (f.size, rows.size, n_w, r))
+            He[..., rows[:, None], dirs[None, :], :] += np.einsum("fw,...fowk->...okf", p, Hb, optimize=True)
             continue
         lam, L, Rk, Rc = factors
         two_n = lam.shape[-1]
-        # sum over wheelsets as one GEMM: (2n*4, n_w) @ (n_w, n_freq) -> (2n, 4, n_freq)
+        # sum over wheelsets as one GEMM: (2n*r, n_w) @ (n_w, n_freq) -> (2n, r, n_freq)
         # pT is shared by every design: one 2-D GEMM over the flattened batch
-        shape = batch + (two_n, 4, f.size)
-        Reff = (_per_wheelset(Rk, n_w).reshape(-1, n_w) @ pT).reshape(shape)
-        if np.any(Bcb):
-            Reff = Reff + (1j * w) * (_per_wheelset(Rc, n_w).reshape(-1, n_w) @ pT).reshape(shape)
-        g = 1.0 / ((1j * w) - lam[..., :, None])  # (..., 2n, n_freq)
-        X = (Reff * g[..., :, None, :]).reshape(batch + (two_n, 4 * f.size))
-        # output product as one GEMM per design: (n_out, 2n) @ (2n, 4 * n_freq)
-        He += (L @ X).reshape(batch + (n_out, 4, f.size))
+        shape = batch + (two_n, r, f.size)
+        X = (_per_wheelset(Rk, n_w, r).reshape(-1, n_w) @ pT).reshape(shape)
+        if damped:
+            X += (1j * w) * (_per_wheelset(Rc, n_w, r).reshape(-1, n_w) @ pT).reshape(shape)
+        X *= _mode_response(lam, w)[..., :, None, :]
+        # output product as one GEMM per design: (n_rows, 2n) @ (2n, r * n_freq)
+        Hb = (L @ X.reshape(batch + (two_n, r * f.size))).reshape(batch + (rows.size, r, f.size))
+        if r == 4 and rows.size == n_out and not np.any(He):
+            He = Hb
+        else:
+            He[..., rows[:, None], dirs[None, :], :] += Hb
     # public layout: frequency first, matrix axes last (a view, no copy)
-    return np.moveaxis(He, -1, -3), B
+    return np.moveaxis(He, -1, -3), s
 
 
 def lagged_psd(He: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Diagonal of S_yy = He B He^H: PSDs (..., n_freq, n_out), m^2/Hz.
 
-    With B of the form built by :func:`lag_factors` (left/right pairs with equal
-    auto-spectra, vertical and lateral uncorrelated) the quadratic form is summed
-    in closed form, S_oo = B_zz(|h_0|^2 + |h_1|^2) + 2 B_zz'(Re h_0 h_1*) + (same
-    for the lateral pair), elementwise; otherwise by the general product.
+    For a diagonal B (as :func:`lagged_response` returns it) the sum of
+    B_mm |h_m|^2; for any other B the general product.
     """
-    structured = (
-        np.array_equal(B[:, 0, 0], B[:, 1, 1]) and np.array_equal(B[:, 2, 2], B[:, 3, 3])
-        and not np.any(B[:, :2, 2:]) and not np.any(B[:, 2:, :2])
-        and np.array_equal(B[:, 0, 1], B[:, 1, 0]) and np.array_equal(B[:, 2, 3], B[:, 3, 2])
-    )
-    if not structured:
+    n = B.shape[-1]
+    off = B.copy()
+    off[:, np.arange(n), np.arange(n)] = 0.0
+    if np.any(off):
         return np.einsum("...fok,fkl,...fol->...fo", He, B, np.conj(He)).real
-    h = He
-    a2 = h.real**2 + h.imag**2  # |h_k|^2, (..., n_freq, n_out, 4)
-
-    def re_cross(i, j):
-        return h[..., i].real * h[..., j].real + h[..., i].imag * h[..., j].imag
-
-    return (
-        B[:, None, 0, 0] * (a2[..., 0] + a2[..., 1]) + 2.0 * B[:, None, 0, 1] * re_cross(0, 1)
-        + B[:, None, 2, 2] * (a2[..., 2] + a2[..., 3]) + 2.0 * B[:, None, 2, 3] * re_cross(2, 3)
-    )
+    Hf = np.moveaxis(He, -3, -1)  # (..., n_out, n_dir, n_freq): contiguous as lagged_response returns it
+    d = np.diagonal(B, axis1=-2, axis2=-1).real  # (n_freq, n_dir)
+    P = np.zeros(Hf.shape[:-2] + Hf.shape[-1:])
+    for m in range(n):
+        if np.any(d[:, m]):
+            h = Hf[..., m, :]
+            P += d[:, m] * (h.real**2 + h.imag**2)
+    return np.swapaxes(P, -1, -2)
