@@ -123,6 +123,11 @@ def lagged_response_spectra(model, f_hz, outputs, inputs) -> np.ndarray:
     return He @ B @ np.conj(np.swapaxes(He, -1, -2))
 
 
+def _flat(X: np.ndarray) -> np.ndarray:
+    """(..., n, n_w, r) -> (..., n, n_w * r): columns ordered (wheelset, direction)."""
+    return X.reshape(X.shape[:-2] + (-1,))
+
+
 def _mode_response(lam: np.ndarray, w: np.ndarray) -> np.ndarray:
     """g = 1 / (i w - lam), (..., 2n, n_freq), from real arithmetic: the conjugate
     over the squared modulus (a complex division costs several times more)."""
@@ -181,8 +186,7 @@ def _lagged(model, f_hz, outputs, inputs):
     # frequency-last layout inside the loop so every product is one contiguous GEMM
     He = np.zeros(batch + (n_out, 4, f.size), dtype=complex)
     pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
-    flat = (lambda X: X.reshape(X.shape[:-2] + (-1,)))
-    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([flat(Bk), flat(Bc)], -1), S):
+    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([_flat(Bk), _flat(Bc)], -1), S):
         # the directions that reach this block (over every wheelset and design)
         size = np.abs(np.concatenate([Bk[..., idx, :, :], Bc[..., idx, :, :]], axis=-3))
         size = size.reshape(-1, 4).max(axis=0)
@@ -192,8 +196,8 @@ def _lagged(model, f_hz, outputs, inputs):
         sub = np.ix_(idx, idx)
         Mb, Cb, Kb = model.M[..., sub[0], sub[1]], model.C[..., sub[0], sub[1]], model.K[..., sub[0], sub[1]]
         Sb = S[np.ix_(rows, idx)]
-        Bkr = flat(Bk[..., idx, :, :][..., dirs])  # (..., n_b, n_w * r), ordered (wheelset, direction)
-        Bcr = flat(Bc[..., idx, :, :][..., dirs])
+        Bkr = _flat(Bk[..., idx, :, :][..., dirs])  # (..., n_b, n_w * r), ordered (wheelset, direction)
+        Bcr = _flat(Bc[..., idx, :, :][..., dirs])
         damped = bool(np.any(Bcr))
         factors = modal_factors(Mb, Cb, Kb, Bkr, Bcr if damped else Bcr[..., :0], Sb, model.speed_m_s)
         if factors is None:  # ill-conditioned eigenvectors: direct solve of this block
