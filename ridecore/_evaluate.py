@@ -31,9 +31,10 @@ from . import iso2631
 from ._design import Design, load_design
 from ._frf import frf
 from ._model import build_human_model, build_model, kmh_to_m_s
-from ._response import lagged_psd, lagged_response
+from ._response import lagged_psd, lagged_response_psd
 from ._static import static_elongations
 from ._validation import ParameterError, check_choice, check_positive
+from .iso2631._boundaries import _limit_table
 from .track import input_spectral_matrix
 
 __all__ = [
@@ -221,13 +222,18 @@ def _rigid_seat_frf(human_values: tuple, f_key) -> np.ndarray:
     return frf(human, f, ["head_z"]).H[:, 0, :]
 
 
-def _human_key(design: Design) -> tuple:
+@functools.lru_cache(maxsize=1)
+def _human_fields() -> tuple[str, ...]:
     from dataclasses import fields
 
     from ._components import HumanBody
 
-    v = design.values()
-    return tuple((f.name, v[f.name]) for f in fields(HumanBody))
+    return tuple(f.name for f in fields(HumanBody))
+
+
+def _human_key(design: Design) -> tuple:
+    par = design.parameters
+    return tuple((name, par[name].value) for name in _human_fields())
 
 
 @dataclass(frozen=True)
@@ -307,11 +313,11 @@ def ride_spectra(
         s.vertical_cross,
         s.gamma_max,
     )
-    He, B = lagged_response(model, f, outputs, Sq)
+    He, B, P = lagged_response_psd(model, f, outputs, Sq)
     ws = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
     static = dict(zip(ws, map(float, static_elongations(model, ws))))
     return RideSpectra(f, outputs, He, B, V, tuple(Sq.adjustments), dict(model.dof_counts),
-                       static_elongation=static)
+                       P_disp=P, static_elongation=static)
 
 
 def evaluate_rows(
@@ -352,36 +358,55 @@ def evaluate_rows(
     factor_set = s.axis_factors if axis_factors is None else axis_factors
     check_choice(factor_set, "axis_factors", iso2631.AXIS_FACTORS)
     out: list = list(designs)
-    spectra = None
+    batch = None
     if len(good) > 1 and not set(names) & set(GEOMETRY_PARAMETERS):
         try:
-            spectra = ride_spectra_batch(
-                base, {n: X[good, j] for j, n in enumerate(names)}, speed, track_name, n_freq=n_freq
-            )
+            batch = _spectra_batch(base, {n: X[good, j] for j, n in enumerate(names)}, speed, track_name,
+                                   n_freq)
         except RideCoreError:
-            spectra = None  # some row is unstable: find it row by row below
+            batch = None  # some row is unstable: find it row by row below
+    if batch is None:
+        for i in good:
+            try:
+                sp = ride_spectra(designs[i], speed, track_name, n_freq=n_freq)
+                out[i] = _analyse_spectra(designs[i], sp, speed, track_name, factor_set, n_freq,
+                                          exposure_boundary).metrics
+            except RideCoreError as err:
+                out[i] = err
+        return out
+    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
+    factors = dict(iso2631.AXIS_FACTORS[factor_set])
+    arr = _metric_arrays(f_key, batch.outputs, batch.He, batch.B, batch.P, factors, exposure_boundary)
     for k, i in enumerate(good):
         try:
-            if spectra is None:
-                sp = ride_spectra(designs[i], speed, track_name, n_freq=n_freq)
-            else:
-                sp = spectra[k]
-            out[i] = _analyse_spectra(designs[i], sp, speed, track_name, factor_set, n_freq,
-                                      exposure_boundary).metrics
+            static = dict(zip(batch.elements, map(float, batch.static[k])))
+            out[i] = _row_metrics(designs[i], k, arr, batch.outputs, static, speed, track_name, factor_set,
+                                  n_freq, exposure_boundary, batch.adjustments, batch.dof_counts)
         except RideCoreError as err:
             out[i] = err
     return out
 
 
-def ride_spectra_batch(
-    design: Design,
-    overrides,
-    speed_kmh: float | None = None,
-    track: str | None = None,
-    *,
-    n_freq: int = DEFAULT_N_FREQ,
-) -> list[RideSpectra]:
-    """RideSpectra of B designs that differ from ``design`` in non-geometric
+@dataclass(frozen=True)
+class _SpectraBatch:
+    """Spectra of B designs on one grid: He (B, n_freq, n_out, 4) along the input
+    directions, B (n_freq, 4, 4), P (B, n_freq, n_out) m^2/Hz, static (B, n_el) m
+    for the working-space ``elements``."""
+
+    f_hz: np.ndarray
+    outputs: tuple[str, ...]
+    He: np.ndarray
+    B: np.ndarray
+    P: np.ndarray
+    static: np.ndarray
+    elements: tuple[str, ...]
+    speed_m_s: float
+    adjustments: tuple[str, ...]
+    dof_counts: Mapping[str, int]
+
+
+def _spectra_batch(design, overrides, speed_kmh, track, n_freq) -> _SpectraBatch:
+    """Spectra of the designs that differ from ``design`` in non-geometric
     parameters ({name: array (B,)}), from one batched model."""
     s = design.settings
     speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
@@ -394,15 +419,27 @@ def ride_spectra_batch(
     )
     Sq = _input_psd(s.track if track is None else track, f_key, V, tuple(model.wheelset_x_m),
                     s.lateral_cross, s.vertical_cross, s.gamma_max)
-    He, B = lagged_response(model, f, outputs, Sq)
-    P = lagged_psd(He, B)
-    counts = dict(model.dof_counts)
-    ws = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
-    static = static_elongations(model, ws)  # (B, n_el)
+    He, B, P = lagged_response_psd(model, f, outputs, Sq)
+    ws = tuple(o for o in outputs if o.startswith(tuple(_WORKING_SPACE)))
+    return _SpectraBatch(f, outputs, He, B, P, static_elongations(model, ws), ws, V,
+                         tuple(Sq.adjustments), dict(model.dof_counts))
+
+
+def ride_spectra_batch(
+    design: Design,
+    overrides,
+    speed_kmh: float | None = None,
+    track: str | None = None,
+    *,
+    n_freq: int = DEFAULT_N_FREQ,
+) -> list[RideSpectra]:
+    """RideSpectra of B designs that differ from ``design`` in non-geometric
+    parameters ({name: array (B,)}), from one batched model."""
+    b = _spectra_batch(design, overrides, speed_kmh, track, n_freq)
     return [
-        RideSpectra(f, outputs, He[b], B, V, tuple(Sq.adjustments), counts, P_disp=P[b],
-                    static_elongation=dict(zip(ws, map(float, static[b]))))
-        for b in range(He.shape[0])
+        RideSpectra(b.f_hz, b.outputs, b.He[k], b.B, b.speed_m_s, b.adjustments, b.dof_counts,
+                    P_disp=b.P[k], static_elongation=dict(zip(b.elements, map(float, b.static[k]))))
+        for k in range(b.He.shape[0])
     ]
 
 
@@ -500,7 +537,7 @@ def _stop_travel(design: Design, static: Mapping[str, float], outputs) -> dict[s
     read from the free length (paper Table 3).  Raises ParameterError when a stop
     is already engaged at rest."""
     names = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
-    p = design.values()
+    p = {c: design.parameters[c].value for c in _WORKING_SPACE.values()}
     if design.settings.bump_stop_reference == "equilibrium":
         return {o: p[_WORKING_SPACE[o.rsplit("_", 2)[0]]] for o in names}
     out = {}
@@ -517,21 +554,199 @@ def _stop_travel(design: Design, static: Mapping[str, float], outputs) -> dict[s
     return out
 
 
-def _peak(f, mag, lo, hi) -> tuple[float, float]:
-    """Peak (f_hz, value) of mag within [lo, hi], refined by a parabola through the
-    three samples around the maximum in log f (the grid is log-spaced)."""
+def _peaks(f: np.ndarray, mag: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Peaks (f_hz (B,), value (B,)) of mag (B, n_freq) within [lo, hi], each refined
+    by a parabola through the three samples around the maximum in ln f (the grid is
+    log-spaced there); a maximum at the edge of the range is taken as sampled."""
     sel = np.flatnonzero((f >= lo) & (f <= hi))
-    i = sel[int(np.argmax(mag[sel]))]
-    if sel[0] < i < sel[-1]:
-        # parabola through (x_k, y_k), k = i-1, i, i+1, on the uniform log grid (step h)
-        h = math.log(f[i + 1] / f[i])
-        y0, y1, y2 = float(mag[i - 1]), float(mag[i]), float(mag[i + 1])
+    i = sel[np.argmax(mag[:, sel], axis=1)]  # (B,)
+    rows = np.arange(mag.shape[0])
+    inner = (i > sel[0]) & (i < sel[-1])
+    im, ip = np.where(inner, i - 1, i), np.where(inner, i + 1, i)
+    y0, y1, y2 = mag[rows, im], mag[rows, i], mag[rows, ip]
+    # parabola through (x_k, y_k), k = i-1, i, i+1, on the uniform log grid (step h)
+    h = np.log(f[np.minimum(i + 1, f.size - 1)] / f[i])
+    with np.errstate(divide="ignore", invalid="ignore"):
         a = (y0 - 2 * y1 + y2) / (2 * h * h)
         b = (y2 - y0) / (2 * h)
-        if a < 0:
-            dx = min(max(-b / (2 * a), -h), h)
-            return float(f[i] * math.exp(dx)), y1 + b * dx + a * dx * dx
-    return float(f[i]), float(mag[i])
+        refine = inner & (a < 0)
+        dx = np.where(refine, np.clip(-b / (2 * np.where(refine, a, -1.0)), -h, h), 0.0)
+    f_pk = np.where(refine, f[i] * np.exp(dx), f[i])
+    v_pk = np.where(refine, y1 + b * dx + a * dx * dx, y1)
+    return f_pk, v_pk
+
+
+@functools.lru_cache(maxsize=64)
+def _rigid_seat_peaks(human_values: tuple, f_key) -> tuple[float, float, float, float]:
+    """(f, peak) of the rigid-seat STHT (seat and backrest moving together) and of
+    the backrest-to-head transmissibility, cached with the FRF."""
+    f = frequency_grid(*f_key)
+    Hh = _rigid_seat_frf(human_values, f_key)
+    t_lo, t_hi = TRANSMISSIBILITY_RANGE_HZ
+    vf, vp = _peaks(f, np.abs(Hh[:, 0] + Hh[:, 1])[None, :], t_lo, t_hi)
+    bf, bp = _peaks(f, np.abs(Hh[:, 1])[None, :], t_lo, t_hi)
+    return float(vf[0]), float(vp[0]), float(bf[0]), float(bp[0])
+
+
+@dataclass(frozen=True)
+class _MetricArrays:
+    """The metrics of B designs on one grid, batch axis first (see RideMetrics for
+    the meaning and units); bands, weighted bands (B, n_band); transmissibility
+    curves (B, n_freq) complex; exposure ratios (B, n_exposure, n_band)."""
+
+    a_wz: np.ndarray
+    a_wy: np.ndarray
+    a_v: np.ndarray
+    a_wz_bands: np.ndarray
+    a_wy_bands: np.ndarray
+    band_rms_z: np.ndarray
+    band_rms_y: np.ndarray
+    weighted_z: np.ndarray
+    weighted_y: np.ndarray
+    exposure_z: object  # ExposureAssessment of the first row's shape: times, nominal f
+    outside_z: np.ndarray  # (B, n_exposure, n_band) bool
+    outside_y: np.ndarray
+    vsth: np.ndarray
+    vbth: np.ndarray
+    vsth_peak: tuple[np.ndarray, np.ndarray]
+    vbth_peak: tuple[np.ndarray, np.ndarray]
+    rms_seat_z: np.ndarray
+    rms_seat_y: np.ndarray
+    sperling_z: np.ndarray
+    sperling_y: np.ndarray
+    n_mv: np.ndarray
+    sigma: Mapping[str, np.ndarray]  # stage -> (B, n_elements) r.m.s. deflection, m
+
+
+def _metric_arrays(f_key, outputs, He, B_e, P, factors, exposure_boundary) -> _MetricArrays:
+    """Every spectral metric of B designs at once.
+
+    He: (B, n_freq, n_out, k) response along the input directions, B_e (n_freq, k, k)
+    their spectral matrix, P (B, n_freq, n_out) the displacement PSDs (m^2/Hz).
+    All integrals are fixed linear weights on the grid (_Quadrature), so each metric
+    is one matrix product over the batch.
+    """
+    Q = _quadrature(f_key)
+    f = Q.f
+    w4 = (2 * np.pi * f) ** 4
+    col = {o: i for i, o in enumerate(outputs)}
+    Gz, Gy = w4 * P[:, :, col["seat_z"]], w4 * P[:, :, col["seat_y"]]
+    Gfz, Gfy = w4 * P[:, :, col["floor_z"]], w4 * P[:, :, col["floor_y"]]
+    a_wz = np.sqrt(Gz @ (Q.comfort * Q.w2["Wk"]))
+    a_wy = np.sqrt(Gy @ (Q.comfort * Q.w2["Wd"]))
+    if Q.band_matrix is not None:
+        bz2, by2 = Gz @ Q.band_matrix.T, Gy @ Q.band_matrix.T
+    else:
+        bz2, by2 = iso2631.band_mean_square(f, Gz, Q.bands), iso2631.band_mean_square(f, Gy, Q.bands)
+    bz, by = np.sqrt(np.maximum(bz2, 0.0)), np.sqrt(np.maximum(by2, 0.0))
+    wz_b, wy_b = _band_weights("Wk", f_key) * bz, _band_weights("Wd", f_key) * by
+    # eq. 19 in the order of iso2631.vibration_total_value ({"z": ..., "y": ...})
+    a_v = np.sqrt((factors["z"] * a_wz) ** 2 + (factors["y"] * a_wy) ** 2)
+    ex = iso2631.assess_exposure(Q.bands, wz_b[0], "z", boundary=exposure_boundary)
+    assessed = (ex.nominal_hz >= 1.0) & (ex.nominal_hz <= 80.0)
+    fkey = tuple(ex.nominal_hz.tolist())
+    limz = _limit_table(exposure_boundary, fkey, ex.exposures_h, "z")
+    limy = _limit_table(exposure_boundary, fkey, ex.exposures_h, "y")
+    outside_z = assessed & (wz_b[:, None, :] / limz > 1.0)
+    outside_y = assessed & (wy_b[:, None, :] / limy > 1.0)
+
+    def cross(a, b):
+        return np.einsum("bfk,fkl,bfl->bf", He[:, :, col[a]], B_e, np.conj(He[:, :, col[b]]))
+
+    vsth = cross("head_z", "seat_z") / P[:, :, col["seat_z"]]
+    vbth = cross("head_z", "backrest_z") / P[:, :, col["backrest_z"]]
+    t_lo, t_hi = TRANSMISSIBILITY_RANGE_HZ
+    a_wb = np.sqrt(Gfz @ (Q.comfort * Q.w2["Wb"]))
+    a_wd_y = np.sqrt(Gfy @ (Q.comfort * Q.w2["Wd"]))
+    sigma = {}
+    for stage in _WORKING_SPACE:
+        cols = [col[o] for o in outputs if o.startswith(stage)]
+        sigma[stage] = np.sqrt(np.einsum("f,bfe->be", Q.full, P[:, :, cols]))
+    return _MetricArrays(
+        a_wz=a_wz, a_wy=a_wy, a_v=a_v,
+        a_wz_bands=np.sqrt(np.sum(wz_b**2, axis=-1)), a_wy_bands=np.sqrt(np.sum(wy_b**2, axis=-1)),
+        band_rms_z=bz, band_rms_y=by, weighted_z=wz_b, weighted_y=wy_b,
+        exposure_z=ex, outside_z=outside_z, outside_y=outside_y,
+        vsth=vsth, vbth=vbth,
+        vsth_peak=_peaks(f, np.abs(vsth), t_lo, t_hi), vbth_peak=_peaks(f, np.abs(vbth), t_lo, t_hi),
+        rms_seat_z=np.sqrt(Gz @ Q.comfort), rms_seat_y=np.sqrt(Gy @ Q.comfort),
+        sperling_z=np.asarray(iso2631.sperling_wz(f, Gfz, "z"), dtype=float).reshape(-1),
+        sperling_y=np.asarray(iso2631.sperling_wz(f, Gfy, "y"), dtype=float).reshape(-1),
+        n_mv=np.asarray(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb), dtype=float).reshape(-1),
+        sigma=sigma,
+    )
+
+
+def _row_metrics(design, k: int, arr: _MetricArrays, outputs, static, speed_kmh, track_name,
+                 factor_set, n_freq, exposure_boundary, adjustments, dof_counts) -> RideMetrics:
+    """RideMetrics of row k of a _MetricArrays (warns on working space)."""
+    s = design.settings
+    ex = arr.exposure_z
+    times, nominal = ex.exposures_h, ex.nominal_hz
+
+    def _ex(outside):
+        return {f"{t:g}h": [float(x) for x in nominal[row]] for t, row in zip(times, outside)}
+
+    def _longest(outside):
+        return max((t for t, row in zip(times, outside) if not row.any()), default=0.0)
+
+    ws, notes = {}, []
+    travel = _stop_travel(design, static, outputs)
+    for stage, clearance in _WORKING_SPACE.items():
+        names = [o for o in outputs if o.startswith(stage)]
+        sig = arr.sigma[stage][k]
+        c = np.array([travel[o] for o in names])
+        j = int(np.argmax(3 * sig / c))
+        ratio = float(3 * sig[j] / c[j])
+        ws[stage] = ratio
+        if ratio > 1:
+            msg = (
+                f"{stage} spring: 3-sigma deflection {3 * sig[j] * 1e3:.1f} mm exceeds the "
+                f"{c[j] * 1e3:.1f} mm travel to the bump stop ({clearance} = "
+                f"{design[clearance] * 1e3:.1f} mm from the {s.bump_stop_reference.replace('-', ' ')}): the stops "
+                "will be hit and the linear result is not valid"
+            )
+            notes.append(msg)
+            warnings.warn(msg, WorkingSpaceWarning, stacklevel=3)
+    rigid = _rigid_seat_peaks(_human_key(design), (s.f_min_hz, s.f_max_hz, int(n_freq)))
+    a_v = float(arr.a_v[k])
+    return RideMetrics(
+        design=design.name,
+        speed_kmh=float(speed_kmh),
+        track=str(track_name),
+        a_wz=float(arr.a_wz[k]),
+        a_wy=float(arr.a_wy[k]),
+        a_v=a_v,
+        a_wz_bands=float(arr.a_wz_bands[k]),
+        a_wy_bands=float(arr.a_wy_bands[k]),
+        axis_factors=dict(iso2631.AXIS_FACTORS[factor_set]),
+        axis_factor_set=factor_set,
+        comfort=iso2631.comfort_label(a_v),
+        longest_exposure_h=float(min(_longest(arr.outside_z[k]), _longest(arr.outside_y[k]))),
+        exposure_boundary=exposure_boundary,
+        exposure_z_hz=_ex(arr.outside_z[k]),
+        exposure_y_hz=_ex(arr.outside_y[k]),
+        vsth_peak_hz=float(arr.vsth_peak[0][k]),
+        vsth_peak=float(arr.vsth_peak[1][k]),
+        vbth_peak_hz=float(arr.vbth_peak[0][k]),
+        vbth_peak=float(arr.vbth_peak[1][k]),
+        vsth_rigid_peak_hz=rigid[0],
+        vsth_rigid_peak=rigid[1],
+        vbth_rigid_peak_hz=rigid[2],
+        vbth_rigid_peak=rigid[3],
+        rms_seat_z=float(arr.rms_seat_z[k]),
+        rms_seat_y=float(arr.rms_seat_y[k]),
+        sperling_z=float(arr.sperling_z[k]),
+        sperling_y=float(arr.sperling_y[k]),
+        n_mv=float(arr.n_mv[k]),
+        working_space=ws,
+        dof_counts=dict(dof_counts),
+        f_min_hz=s.f_min_hz,
+        f_max_hz=s.f_max_hz,
+        n_freq=int(n_freq),
+        adjustments=tuple(adjustments),
+        warnings=tuple(notes),
+    )
 
 
 @dataclass(frozen=True)
@@ -605,115 +820,23 @@ def analyse(
 
 
 def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary):
-    """The metrics of one design from its response spectra."""
+    """The metrics of one design from its response spectra (the batch kernel, B = 1)."""
     s = design.settings
-    factors = dict(iso2631.AXIS_FACTORS[factor_set])
-    f = sp.f_hz
     f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
-    Q = _quadrature(f_key)
-    Gz, Gy = sp.psd_acc("seat_z"), sp.psd_acc("seat_y")
-    bands = Q.bands
-
-    a_wz = math.sqrt(Q.weighted("Wk", Gz))
-    a_wy = math.sqrt(Q.weighted("Wd", Gy))
-    bz = np.sqrt(np.maximum(Q.band(Gz), 0.0))
-    by = np.sqrt(np.maximum(Q.band(Gy), 0.0))
-    wz_b = _band_weights("Wk", f_key) * bz
-    wy_b = _band_weights("Wd", f_key) * by
-    a_wz_b = float(np.sqrt(np.sum(wz_b**2)))
-    a_wy_b = float(np.sqrt(np.sum(wy_b**2)))
-    a_v = iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, factors)
-
-    exz = iso2631.assess_exposure(bands, wz_b, "z", boundary=exposure_boundary)
-    exy = iso2631.assess_exposure(bands, wy_b, "y", boundary=exposure_boundary)
-
-    def _ex(e):
-        return {f"{t:g}h": [float(x) for x in hz] for t, hz in zip(e.exposures_h, e.exceeding_hz)}
-
-    t_lo, t_hi = TRANSMISSIBILITY_RANGE_HZ
-    vsth = sp.transmissibility("head_z", "seat_z")
-    vbth = sp.transmissibility("head_z", "backrest_z")
-    vsth_f, vsth_p = _peak(f, np.abs(vsth), t_lo, t_hi)
-    vbth_f, vbth_p = _peak(f, np.abs(vbth), t_lo, t_hi)
+    factors = dict(iso2631.AXIS_FACTORS[factor_set])
+    arr = _metric_arrays(f_key, sp.outputs, sp.He[None], sp.B, sp.P_disp[None], factors, exposure_boundary)
+    metrics = _row_metrics(design, 0, arr, sp.outputs, sp.static_elongation, speed_kmh, track_name,
+                           factor_set, n_freq, exposure_boundary, sp.adjustments, sp.dof_counts)
     Hh = _rigid_seat_frf(_human_key(design), f_key)
-    together = np.abs(Hh[:, 0] + Hh[:, 1])  # seat and backrest moving together
-    vr_f, vr_p = _peak(f, together, t_lo, t_hi)
-    br_f, br_p = _peak(f, np.abs(Hh[:, 1]), t_lo, t_hi)
-
-    Gfz, Gfy = sp.psd_acc("floor_z"), sp.psd_acc("floor_y")
-    wz_sp = float(iso2631.sperling_wz(f, Gfz, "z"))
-    wy_sp = float(iso2631.sperling_wz(f, Gfy, "y"))
-    a_wb = math.sqrt(Q.weighted("Wb", Gfz))
-    a_wd_y = math.sqrt(Q.weighted("Wd", Gfy))
-    n_mv = float(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
-
-    ws = {}
-    notes = []
-    travel = _stop_travel(design, sp.static_elongation, sp.outputs)
-    for stage, clearance in _WORKING_SPACE.items():
-        names = [o for o in sp.outputs if o.startswith(stage)]
-        cols = [sp.outputs.index(o) for o in names]
-        sig = np.sqrt(Q.variance(sp.P_disp[:, cols]))  # (n_elements,)
-        c = np.array([travel[o] for o in names])
-        k = int(np.argmax(3 * sig / c))
-        ratio = float(3 * sig[k] / c[k])
-        ws[stage] = ratio
-        if ratio > 1:
-            msg = (
-                f"{stage} spring: 3-sigma deflection {3 * sig[k] * 1e3:.1f} mm exceeds the "
-                f"{c[k] * 1e3:.1f} mm travel to the bump stop ({clearance} = "
-                f"{design[clearance] * 1e3:.1f} mm from the {s.bump_stop_reference.replace('-', ' ')}): the stops "
-                "will be hit and the linear result is not valid"
-            )
-            notes.append(msg)
-            warnings.warn(msg, WorkingSpaceWarning, stacklevel=2)
-
-    metrics = RideMetrics(
-        design=design.name,
-        speed_kmh=float(speed_kmh),
-        track=str(track_name),
-        a_wz=a_wz,
-        a_wy=a_wy,
-        a_v=float(a_v),
-        a_wz_bands=a_wz_b,
-        a_wy_bands=a_wy_b,
-        axis_factors=factors,
-        axis_factor_set=factor_set,
-        comfort=iso2631.comfort_label(a_v),
-        longest_exposure_h=float(min(exz.longest_exposure_h, exy.longest_exposure_h)),
-        exposure_boundary=exposure_boundary,
-        exposure_z_hz=_ex(exz),
-        exposure_y_hz=_ex(exy),
-        vsth_peak_hz=vsth_f,
-        vsth_peak=vsth_p,
-        vbth_peak_hz=vbth_f,
-        vbth_peak=vbth_p,
-        vsth_rigid_peak_hz=vr_f,
-        vsth_rigid_peak=vr_p,
-        vbth_rigid_peak_hz=br_f,
-        vbth_rigid_peak=br_p,
-        rms_seat_z=math.sqrt(Q.plain(Gz)),
-        rms_seat_y=math.sqrt(Q.plain(Gy)),
-        sperling_z=wz_sp,
-        sperling_y=wy_sp,
-        n_mv=n_mv,
-        working_space=ws,
-        dof_counts=dict(sp.dof_counts),
-        f_min_hz=s.f_min_hz,
-        f_max_hz=s.f_max_hz,
-        n_freq=int(n_freq),
-        adjustments=sp.adjustments,
-        warnings=tuple(notes),
-    )
     return RideAnalysis(
         metrics=metrics,
         spectra=sp,
-        bands=bands,
-        band_rms_z=bz,
-        band_rms_y=by,
-        weighted_z=wz_b,
-        weighted_y=wy_b,
-        vsth=vsth,
-        vbth=vbth,
+        bands=_quadrature(f_key).bands,
+        band_rms_z=arr.band_rms_z[0],
+        band_rms_y=arr.band_rms_y[0],
+        weighted_z=arr.weighted_z[0],
+        weighted_y=arr.weighted_y[0],
+        vsth=arr.vsth[0],
+        vbth=arr.vbth[0],
         vsth_rigid=Hh[:, 0] + Hh[:, 1],
     )

@@ -32,6 +32,7 @@ from ._frf import _direct, coupling_blocks, modal_factors
 
 __all__ = [
     "lagged_response",
+    "lagged_response_psd",
     "lagged_response_spectra",
     "lagged_psd",
     "lag_factors",
@@ -140,6 +141,21 @@ def _mode_response(lam: np.ndarray, w: np.ndarray) -> np.ndarray:
     return g
 
 
+def lagged_response_psd(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(H_e, B_e, P): :func:`lagged_response` and the PSDs (..., n_freq, n_out) of
+    :func:`lagged_psd`, formed in the same pass."""
+    He, s, P = _lagged(model, f_hz, outputs, inputs, psd=True)
+    return He, _diag(s), P
+
+
+def _diag(s: np.ndarray) -> np.ndarray:
+    """(n_freq, k) -> (n_freq, k, k) diagonal matrices."""
+    out = np.zeros(s.shape + (s.shape[-1],))
+    k = np.arange(s.shape[-1])
+    out[:, k, k] = s
+    return out
+
+
 def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]:
     """(H_e (..., n_freq, n_out, 4), B_e (n_freq, 4, 4)) with S_yy = H_e B_e H_e^H.
 
@@ -152,10 +168,7 @@ def lagged_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarra
     same leading axes.
     """
     He, s = _lagged(model, f_hz, outputs, inputs)
-    B_e = np.zeros(s.shape + (4,))
-    idx = np.arange(4)
-    B_e[:, idx, idx] = s
-    return He, B_e
+    return He, _diag(s)
 
 
 def rail_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]:
@@ -167,8 +180,28 @@ def rail_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]
     return He @ INPUT_DIRECTIONS.T, lag_factors(inputs)[1]
 
 
-def _lagged(model, f_hz, outputs, inputs):
-    """(H_e (..., n_freq, n_out, 4) along INPUT_DIRECTIONS, s (n_freq, 4))."""
+def _block_products(lam, L, Rk, Rc, pT, w, r) -> np.ndarray:
+    """H_e of one block of one design along its r directions: (n_rows, r, n_freq).
+
+    H_e(w) = L diag(1/(iw - lam)) Σ_w p_w(w) (Rk + iw Rc)_w, with lam (2n,),
+    L (n_rows, 2n), Rk, Rc (2n, n_w * r) ordered (wheelset, direction) or Rc None,
+    pT (n_w, n_freq) the lag factors p_w = exp(-i w tau_w) transposed.
+    """
+    n_w = pT.shape[0]
+    two_n = lam.shape[-1]
+    # sum over wheelsets as one GEMM: (2n*r, n_w) @ (n_w, n_freq) -> (2n, r, n_freq)
+    X = (_per_wheelset(Rk, n_w, r) @ pT).reshape(two_n, r, w.size)
+    if Rc is not None:
+        X += (1j * w) * (_per_wheelset(Rc, n_w, r) @ pT).reshape(two_n, r, w.size)
+    X *= _mode_response(lam, w)[:, None, :]
+    # output product as one GEMM: (n_rows, 2n) @ (2n, r * n_freq)
+    return (L @ X.reshape(two_n, r * w.size)).reshape(L.shape[0], r, w.size)
+
+
+def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
+    """(H_e (..., n_freq, n_out, 4) along INPUT_DIRECTIONS, s (n_freq, 4)), and with
+    ``psd`` the PSDs (..., n_freq, n_out) as third item (formed design by design
+    while that design's H_e is in cache; equal to lagged_psd(H_e, diag(s)))."""
     f = np.asarray(f_hz, dtype=float)
     if f.shape != inputs.f_hz.shape or not np.array_equal(f, inputs.f_hz):
         raise ValueError("f_hz must be the grid of the input spectral matrix")
@@ -182,10 +215,13 @@ def _lagged(model, f_hz, outputs, inputs):
     Bk = model.Kq[..., :, cols.ravel()].reshape(model.Kq.shape[:-1] + (n_w, 4)) @ V
     Bc = model.Cq[..., :, cols.ravel()].reshape(model.Cq.shape[:-1] + (n_w, 4)) @ V
     batch = model.M.shape[:-2]
+    nb = int(np.prod(batch, dtype=int))
     n_out = S.shape[0]
     # frequency-last layout inside the loop so every product is one contiguous GEMM
     He = np.zeros(batch + (n_out, 4, f.size), dtype=complex)
+    Hf = He.reshape((nb,) + He.shape[-3:])
     pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
+    modal = []  # (rows, dirs, lam, L, Rk, Rc or None) per block, batch axis flattened
     for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([_flat(Bk), _flat(Bc)], -1), S):
         # the directions that reach this block (over every wheelset and design)
         size = np.abs(np.concatenate([Bk[..., idx, :, :], Bc[..., idx, :, :]], axis=-3))
@@ -199,28 +235,44 @@ def _lagged(model, f_hz, outputs, inputs):
         Bkr = _flat(Bk[..., idx, :, :][..., dirs])  # (..., n_b, n_w * r), ordered (wheelset, direction)
         Bcr = _flat(Bc[..., idx, :, :][..., dirs])
         damped = bool(np.any(Bcr))
+        # eigen-decompositions and projections batched: one LAPACK call per matrix anyway
         factors = modal_factors(Mb, Cb, Kb, Bkr, Bcr if damped else Bcr[..., :0], Sb, model.speed_m_s)
         if factors is None:  # ill-conditioned eigenvectors: direct solve of this block
             Hb = _direct(Mb, Cb, Kb, Bkr, Bcr, Sb, w).reshape(batch + (f.size, rows.size, n_w, r))
             He[..., rows[:, None], dirs[None, :], :] += np.einsum("fw,...fowk->...okf", p, Hb, optimize=True)
             continue
         lam, L, Rk, Rc = factors
-        two_n = lam.shape[-1]
-        # sum over wheelsets as one GEMM: (2n*r, n_w) @ (n_w, n_freq) -> (2n, r, n_freq)
-        # pT is shared by every design: one 2-D GEMM over the flattened batch
-        shape = batch + (two_n, r, f.size)
-        X = (_per_wheelset(Rk, n_w, r).reshape(-1, n_w) @ pT).reshape(shape)
-        if damped:
-            X += (1j * w) * (_per_wheelset(Rc, n_w, r).reshape(-1, n_w) @ pT).reshape(shape)
-        X *= _mode_response(lam, w)[..., :, None, :]
-        # output product as one GEMM per design: (n_rows, 2n) @ (2n, r * n_freq)
-        Hb = (L @ X.reshape(batch + (two_n, r * f.size))).reshape(batch + (rows.size, r, f.size))
-        if r == 4 and rows.size == n_out and not np.any(He):
-            He = Hb
-        else:
-            He[..., rows[:, None], dirs[None, :], :] += Hb
+        modal.append((rows, dirs, lam.reshape(nb, -1), L.reshape((nb,) + L.shape[-2:]),
+                      Rk.reshape((nb,) + Rk.shape[-2:]), Rc.reshape((nb,) + Rc.shape[-2:]) if damped else None))
+    P = np.zeros((nb, n_out, f.size)) if psd else None
+    # the products design by design: their operands (2n, r, n_freq) and the design's
+    # H_e stay in cache, where one product over many designs is bound by memory traffic
+    for b in range(nb):
+        for rows, dirs, lam, L, Rk, Rc in modal:
+            Hb = _block_products(lam[b], L[b], Rk[b], None if Rc is None else Rc[b], pT, w, dirs.size)
+            if dirs.size == 4 and rows.size == n_out:
+                Hf[b] += Hb
+            else:
+                Hf[b][np.ix_(rows, dirs)] += Hb
+        if psd:
+            _psd_into(P[b], Hf[b], s)
     # public layout: frequency first, matrix axes last (a view, no copy)
-    return np.moveaxis(He, -1, -3), s
+    He = np.moveaxis(He, -1, -3)
+    if psd:
+        return He, s, np.swapaxes(P.reshape(batch + P.shape[-2:]), -1, -2)
+    return He, s
+
+
+def _psd_into(P: np.ndarray, H: np.ndarray, s: np.ndarray) -> None:
+    """P (n_out, n_freq) += Σ_m s_m |H[:, m]|^2 for H (n_out, n_dir, n_freq), s (n_freq, n_dir)."""
+    t = np.empty_like(P)
+    for m in range(H.shape[-2]):
+        if np.any(s[:, m]):
+            h = H[:, m, :]
+            np.multiply(h.real, h.real, out=t)
+            t += h.imag * h.imag
+            t *= s[:, m]
+            P += t
 
 
 def lagged_psd(He: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -237,8 +289,6 @@ def lagged_psd(He: np.ndarray, B: np.ndarray) -> np.ndarray:
     Hf = np.moveaxis(He, -3, -1)  # (..., n_out, n_dir, n_freq): contiguous as lagged_response returns it
     d = np.diagonal(B, axis1=-2, axis2=-1).real  # (n_freq, n_dir)
     P = np.zeros(Hf.shape[:-2] + Hf.shape[-1:])
-    for m in range(n):
-        if np.any(d[:, m]):
-            h = Hf[..., m, :]
-            P += d[:, m] * (h.real**2 + h.imag**2)
+    for idx in np.ndindex(Hf.shape[:-3]):
+        _psd_into(P[idx], Hf[idx], d)
     return np.swapaxes(P, -1, -2)

@@ -174,11 +174,14 @@ def test_batched_rows_equal_one_by_one(paper, factors):
     batched = evaluate_rows(paper, names, X)
     for row, m in zip(X, batched):
         one = ridecore.evaluate(paper.with_overrides(dict(zip(names, row))))
-        for key in ("a_wz", "a_wy", "a_v", "vsth_peak", "vbth_peak_hz", "sperling_y", "n_mv"):
+        for key in ridecore.RideMetrics.NUMERIC:
             # 1e-9: same matrices; stacked LAPACK calls and the modal route (cond <= 1e6)
             # may round differently, observed ~1e-12
             assert getattr(m, key) == pytest.approx(getattr(one, key), rel=1e-9), key
-        assert m.comfort == one.comfort and m.working_space.keys() == one.working_space.keys()
+        for stage, ratio in one.working_space.items():
+            assert m.working_space[stage] == pytest.approx(ratio, rel=1e-9), stage
+        assert m.comfort == one.comfort and m.warnings == one.warnings
+        assert m.exposure_z_hz == one.exposure_z_hz and m.exposure_y_hz == one.exposure_y_hz
 
 
 def test_batched_rows_report_invalid_and_unstable_rows(paper):
@@ -226,3 +229,22 @@ def test_closed_form_psd_equals_the_general_quadratic_form(paper):
     B[:, 0, 2] = B[:, 2, 0] = 0.1 * B[:, 0, 0]  # not the lag structure: general branch
     ref2 = np.einsum("fok,fkl,fol->fo", sp.He, B, np.conj(sp.He)).real
     assert np.abs(lagged_psd(sp.He, B) - ref2).max() <= 1e-13 * np.abs(ref2).max()
+
+
+@pytest.mark.parametrize("f0", [3.1, 4.44, 9.8])
+def test_peak_refinement_is_exact_for_a_parabola_in_log_f(f0):
+    """_peaks fits a parabola in ln f through the three samples around the maximum:
+    a curve that is such a parabola gives its vertex to round-off, for every row."""
+    from ridecore._evaluate import _peaks
+
+    f = np.geomspace(0.5, 40.0, 301)
+    x = np.log(f / f0)
+    mag = np.stack([2.0 - 0.7 * x**2, 1.0 - 3.0 * x**2])
+    f_pk, v_pk = _peaks(f, mag, 1.0, 20.0)
+    # 1e-12: the vertex of a three-point parabola from exact samples, in double precision
+    np.testing.assert_allclose(f_pk, f0, rtol=1e-12)
+    np.testing.assert_allclose(v_pk, [2.0, 1.0], rtol=1e-12)
+    # a maximum at the edge of the range is the sampled edge value, not extrapolated
+    f_e, v_e = _peaks(f, np.stack([f, f]), 1.0, 20.0)
+    sel = f[(f >= 1.0) & (f <= 20.0)]
+    assert np.all(f_e == sel[-1]) and np.all(v_e == sel[-1])
