@@ -3,9 +3,10 @@
 The contract is SALib's ProblemSpec one: row i of X holds values (SI) of the
 parameters ``names`` that override a base design; Y[i] holds the requested
 RideMetrics outputs.  Rows are evaluated by joblib (loky processes, 2 workers by
-default, or a dask.distributed cluster through joblib's dask backend), in
-chunks large enough to amortise the dispatch overhead, with one BLAS thread per
-worker (threadpoolctl) so that 1 and 2 workers give bit-identical results.
+default, or a dask.distributed cluster through joblib's dask backend), in fixed
+chunks of CHUNK_SIZE rows, each chunk in one batched pass
+(ridecore._evaluate.evaluate_rows), with one BLAS thread per worker
+(threadpoolctl): 1 and 2 workers give bit-identical results.
 Results come back in input order.  Rows that cannot be evaluated (unstable,
 invalid after the overrides) give NaN and their reason; they never stop a batch.
 An optional :class:`EvaluationStore` records every finished chunk as it
@@ -41,9 +42,14 @@ __all__ = [
 ]
 
 BACKENDS = ("loky", "sequential", "dask")
-#: target number of chunks per worker: enough to balance load and report
-#: progress, few enough that dispatch (~1 ms per task for loky) stays small
-CHUNKS_PER_WORKER = 8
+#: rows per chunk.  A chunk is evaluated in one batched pass (one assembly, stacked
+#: eigen-decompositions, metrics as matrix products over the chunk), which amortises
+#: the per-design Python work; 16 rows take ~70 ms on the paper design, so loky's
+#: ~1 ms dispatch stays small and progress updates stay frequent.  Fixed, not derived
+#: from the worker count: the same rows share a chunk for 1 or 2 workers and after a
+#: resume, so results are bit-identical (batched products may round differently
+#: from chunk to chunk at the last bit)
+CHUNK_SIZE = 16
 
 
 @dataclass(frozen=True)
@@ -205,6 +211,7 @@ class Progress:
 
 
 def _metric_row(design: Design, outputs: Sequence[str], eval_kwargs: Mapping) -> list[float]:
+    """The outputs of one whole design (``speeds_kmh``: averaged over the speeds)."""
     from ._evaluate import WorkingSpaceWarning, evaluate
 
     with warnings.catch_warnings():
@@ -218,6 +225,31 @@ def _metric_row(design: Design, outputs: Sequence[str], eval_kwargs: Mapping) ->
         return [m.value(o) for o in outputs]
 
 
+def _metric_rows(base: Design, names, rows_x, outputs: Sequence[str], eval_kwargs: Mapping):
+    """(ys, errs) of a chunk of override rows, evaluated in one batched pass
+    (ridecore._evaluate.evaluate_rows); outputs averaged over ``speeds_kmh``."""
+    from ._evaluate import WorkingSpaceWarning, evaluate_rows
+
+    speeds = eval_kwargs.get("speeds_kmh")
+    kw = {k: v for k, v in eval_kwargs.items() if k != "speeds_kmh"}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WorkingSpaceWarning)
+        if speeds:
+            per_speed = [evaluate_rows(base, names, rows_x, speed_kmh=v, **kw) for v in speeds]
+        else:
+            per_speed = [evaluate_rows(base, names, rows_x, **kw)]
+    ys, errs = [], []
+    for results in zip(*per_speed):
+        err = next((r for r in results if isinstance(r, RideCoreError)), None)
+        if err is not None:
+            ys.append([math.nan] * len(outputs))
+            errs.append(f"{type(err).__name__}: {err}")
+        else:
+            ys.append([float(np.mean([m.value(o) for m in results])) for o in outputs])
+            errs.append(None)
+    return ys, errs
+
+
 def _run_chunk(base: Design, names, rows_x, outputs, eval_kwargs, func):
     """Evaluate a chunk of rows with one BLAS thread; returns (ys, errors)."""
     try:
@@ -225,15 +257,13 @@ def _run_chunk(base: Design, names, rows_x, outputs, eval_kwargs, func):
     except ImportError:  # pragma: no cover - threadpoolctl is a dependency
         threadpool_limits = None
     ctx = threadpool_limits(limits=1) if threadpool_limits is not None else _null()
-    ys, errs = [], []
     with ctx:
+        if func is None:
+            return _metric_rows(base, names, np.asarray(rows_x, dtype=float), outputs, eval_kwargs)
+        ys, errs = [], []
         for x in rows_x:
             try:
-                if func is not None:
-                    ys.append([float(v) for v in func(np.asarray(x, dtype=float))])
-                else:
-                    d = base.with_overrides(dict(zip(names, map(float, x))), source="batch override")
-                    ys.append(_metric_row(d, outputs, eval_kwargs))
+                ys.append([float(v) for v in func(np.asarray(x, dtype=float))])
                 errs.append(None)
             except RideCoreError as err:
                 ys.append([math.nan] * len(outputs))
@@ -249,13 +279,17 @@ class _null:
         return False
 
 
-def _chunks(idx: np.ndarray, n_jobs: int, chunk_size: int | None) -> list[np.ndarray]:
+def _chunks(idx: np.ndarray, chunk_size: int | None) -> list[np.ndarray]:
+    """The rows still to do, grouped by the fixed blocks [k c, (k+1) c) of the full
+    row range: a chunk holds the same rows whatever the number of workers and
+    however often the batch was resumed (the store records whole chunks)."""
     if idx.size == 0:
         return []
-    if chunk_size is None:
-        chunk_size = max(1, math.ceil(idx.size / (max(n_jobs, 1) * CHUNKS_PER_WORKER)))
-        chunk_size = min(chunk_size, 64)
-    return [idx[i : i + chunk_size] for i in range(0, idx.size, chunk_size)]
+    c = CHUNK_SIZE if chunk_size is None else int(chunk_size)
+    if c < 1:
+        raise ParameterError(f"chunk_size: expected at least 1 row per chunk, got {chunk_size}")
+    group = idx // c
+    return np.split(idx, np.flatnonzero(np.diff(group)) + 1)
 
 
 def evaluate_batch(
@@ -326,7 +360,7 @@ def evaluate_batch(
     t0 = time.perf_counter()
     fh = store.open_for_append() if store is not None else None
     try:
-        chunks = _chunks(todo, n_jobs if backend != "sequential" else 1, chunk_size)
+        chunks = _chunks(todo, chunk_size)
         for rows, (ys, errs) in _dispatch(base, names, X, outputs, eval_kwargs, func, chunks,
                                           n_jobs, backend, scheduler):
             Y[rows] = ys

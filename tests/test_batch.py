@@ -62,18 +62,23 @@ def test_ishigami_second_order():
 
 
 def test_one_and_two_workers_bit_identical_on_real_model(paper):
-    X = _real_sample(paper)
+    X = _real_sample(paper, n=40)  # three chunks of CHUNK_SIZE = 16: both workers busy
     outs = ("a_v", "a_wz", "vsth_peak")
     one = evaluate_batch(paper, REAL_NAMES, X, outs, n_jobs=1, backend="loky", progress=False)
-    two = evaluate_batch(paper, REAL_NAMES, X, outs, n_jobs=2, backend="loky", chunk_size=1,
-                         progress=False)
+    two = evaluate_batch(paper, REAL_NAMES, X, outs, n_jobs=2, backend="loky", progress=False)
+    seq = evaluate_batch(paper, REAL_NAMES, X, outs, backend="sequential", progress=False)
     assert one.ok.all()
-    assert np.array_equal(one.Y, two.Y)  # bit-identical: one BLAS thread per worker
-    # rows in input order: row 0 is the design with row 0's overrides
+    # bit-identical: fixed chunks (the same rows batched together) and one BLAS thread
+    assert np.array_equal(one.Y, two.Y) and np.array_equal(one.Y, seq.Y)
+    # rows in input order: row 0 is the design with row 0's overrides; 1e-9 as in
+    # tests/test_evaluate.py (a batched pass may round differently from a single one)
     from ridecore import evaluate
 
     m = evaluate(paper.with_overrides(dict(zip(REAL_NAMES, X[0]))))
-    assert one.Y[0, 0] == m.a_v
+    assert one.Y[0, 0] == pytest.approx(m.a_v, rel=1e-9)
+    # chunks of other sizes agree to the same bound
+    small = evaluate_batch(paper, REAL_NAMES, X, outs, backend="sequential", chunk_size=3, progress=False)
+    np.testing.assert_allclose(small.Y, one.Y, rtol=1e-9)
 
 
 @pytest.mark.slow

@@ -30,9 +30,13 @@ def test_parameter_sweep_matches_single_evaluations(paper):
                         progress=False)
     assert [row.status for row in r.rows] == ["ok"] * 3
     m = evaluate(paper.with_overrides({"k_23_z": 31e3}))
-    assert r.rows[2].outputs["a_wz"] == m.a_wz  # the same computation, bit for bit
-    # lateral seat motion does not see the vertical cushion stiffness (decoupled)
-    assert len({row.outputs["a_wy"] for row in r.rows}) == 1
+    # the same computation in one batched pass: 1e-9 as in tests/test_evaluate.py
+    assert r.rows[2].outputs["a_wz"] == pytest.approx(m.a_wz, rel=1e-9)
+    # lateral seat motion does not see the vertical cushion stiffness (decoupled): equal
+    # to round-off (1e-14: the rows share one batched pass whose products may round the
+    # last bit differently from row to row; a physical coupling would be >> 1e-6)
+    a_wy = [row.outputs["a_wy"] for row in r.rows]
+    assert max(a_wy) - min(a_wy) <= 1e-14 * max(a_wy)
     assert len({row.outputs["a_wz"] for row in r.rows}) == 3
 
 
