@@ -2,10 +2,11 @@
 
 Measures (all ratios against baselines run in this same process):
 
-1. ``evaluate`` per design (a study-like override each time) against the time of its
+1. ``evaluate`` per design (a study-like override each time), and ``evaluate_rows``
+   per design in a chunk of the batch engine's size, against the time of their
    own eigen-decompositions alone (the floor of the modal method);
 2. the same pipeline built on ``control.frequency_response`` (python-control, slycot)
-   for the FRF, at equal accuracy (a_v compared);
+   for the FRF, at equal accuracy (every numeric metric compared);
 3. throughput through the batch engine (``evaluate_batch``) with 1 and 2 workers;
 4. a_v error against a 20 000-point reference as a function of the grid size;
 5. scaling of time and memory with the number of frequencies, of DoF (track elements)
@@ -28,10 +29,12 @@ import warnings
 import numpy as np
 
 import ridecore
+from ridecore import _evaluate as E
 from ridecore import iso2631
-from ridecore._batch import evaluate_batch
-from ridecore._evaluate import _input_psd, _quadrature, frequency_grid
+from ridecore._batch import CHUNK_SIZE, evaluate_batch
+from ridecore._evaluate import _input_psd, frequency_grid
 from ridecore._frf import coupling_blocks, state_matrix
+from ridecore._static import static_elongations
 
 warnings.simplefilter("ignore")
 
@@ -60,7 +63,11 @@ def eig_only(design):
 
 
 def control_pipeline(design, n_freq):
-    """a_v with the FRF from control.frequency_response (same inputs, same metrics)."""
+    """RideMetrics with the FRF from control.frequency_response: the same pipeline as
+    ``evaluate`` (model, grid, inputs, outputs, metrics kernel) built the way a
+    python-control user would: the whole state space (108 states, 16 track inputs,
+    the 18 outputs the metrics need), S_yy = H S_qq H^H with the full 16 x 16 input
+    spectral matrix."""
     import control
     from frf import state_space  # benchmarks/frf.py (the script's folder is on sys.path)
 
@@ -70,16 +77,17 @@ def control_pipeline(design, n_freq):
     f = frequency_grid(*f_key)
     Sq = _input_psd(s.track, f_key, m.speed_m_s, tuple(m.wheelset_x_m), s.lateral_cross,
                     s.vertical_cross, s.gamma_max)
+    outputs = E._ACC_OUTPUTS + tuple(n for n in m.selectors if n.startswith(tuple(E._WORKING_SPACE)))
     cols = [m.inputs.index(n) for n in Sq.names]
-    S = m.output_rows(["seat_z", "seat_y"])
-    sys = control.ss(*state_space(m, S, cols))
+    sys = control.ss(*state_space(m, m.output_rows(outputs), cols))
     H = np.moveaxis(np.asarray(control.frequency_response(sys, 2 * np.pi * f).complex), -1, 0)
-    Syy = H @ Sq.S @ np.conj(np.swapaxes(H, -1, -2))
-    w4 = (2 * np.pi * f) ** 4
-    Q = _quadrature(f_key)
-    a_wz = np.sqrt(Q.weighted("Wk", w4 * Syy[:, 0, 0].real))
-    a_wy = np.sqrt(Q.weighted("Wd", w4 * Syy[:, 1, 1].real))
-    return iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, dict(iso2631.AXIS_FACTORS[s.axis_factors]))
+    P = np.einsum("fok,fkl,fol->fo", H, Sq.S, np.conj(H)).real
+    ws = [o for o in outputs if o.startswith(tuple(E._WORKING_SPACE))]
+    static = dict(zip(ws, map(float, static_elongations(m, ws))))
+    factors = dict(iso2631.AXIS_FACTORS[s.axis_factors])
+    arr = E._metric_arrays(f_key, outputs, H[None], Sq.S, P[None], factors, "fdp")
+    return E._row_metrics(design, 0, arr, outputs, static, s.speed_kmh, s.track, s.axis_factors, n_freq,
+                          "fdp", Sq.adjustments, m.dof_counts)
 
 
 def main(argv=None):
@@ -93,33 +101,51 @@ def main(argv=None):
           f"numpy {np.__version__}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS')}")
     ridecore.evaluate(d)  # warm caches (input PSD, quadrature, basis)
 
+    # study-like rows: k_56_z within the suspension preset's +-15 % (no row fails)
+    k0 = d["k_56_z"]
+    chunk = CHUNK_SIZE
+    Xc = np.linspace(0.86 * k0, 1.14 * k0, chunk)[:, None]
+    E.evaluate_rows(d, ["k_56_z"], Xc)
     k = iter(range(10**6))
-    t_eval = _median_time(lambda: ridecore.evaluate(d.with_overrides({"k_56_z": 5.3e5 + next(k)})), reps)
-    t_eig = _median_time(eig_only(d), reps)
+    t_eig = t_eval = t_rows = 0.0
+    for _ in range(3):  # interleaved, so that drifts of the machine hit every figure alike
+        t_eig += _median_time(eig_only(d), reps)
+        t_eval += _median_time(lambda: ridecore.evaluate(d.with_overrides({"k_56_z": k0 * (1 + 1e-6 * next(k))})),
+                               reps)
+        t_rows += _median_time(lambda: E.evaluate_rows(d, ["k_56_z"], Xc), max(3, reps // 4)) / chunk
+    t_eig, t_eval, t_rows = t_eig / 3, t_eval / 3, t_rows / 3
     print("\n1. one evaluation (paper design, default grid)")
-    print(f"   evaluate            {t_eval * 1e3:8.2f} ms")
-    print(f"   its eig alone       {t_eig * 1e3:8.2f} ms   ratio evaluate/eig = {t_eval / t_eig:.1f}")
+    print(f"   its eig alone                       {t_eig * 1e3:8.2f} ms")
+    print(f"   evaluate (one design per call)      {t_eval * 1e3:8.2f} ms   ratio to eig = {t_eval / t_eig:.2f}")
+    print(f"   evaluate_rows, per design ({chunk} rows) {t_rows * 1e3:8.2f} ms   ratio to eig = {t_rows / t_eig:.2f}")
 
     try:
-        n = ridecore._evaluate.DEFAULT_N_FREQ
+        n = E.DEFAULT_N_FREQ
         t_ctl = _median_time(lambda: control_pipeline(d, n), max(3, reps // 8))
-        av_ctl = control_pipeline(d, n)
-        av = ridecore.evaluate(d).a_v
-        print("\n2. same pipeline on control.frequency_response")
-        print(f"   control pipeline    {t_ctl * 1e3:8.2f} ms   ratio control/evaluate = {t_ctl / t_eval:.1f}"
-              f"   a_v {av_ctl:.10f} vs {av:.10f} (rel diff {abs(av_ctl / av - 1):.1e})")
+        mc = control_pipeline(d, n)
+        me = ridecore.evaluate(d)
+        worst = max(abs(mc.value(q) / me.value(q) - 1) for q in ridecore.RideMetrics.NUMERIC if me.value(q))
+        print("\n2. same pipeline on control.frequency_response (full state space, 18 outputs, 16 inputs)")
+        print(f"   control pipeline    {t_ctl * 1e3:8.2f} ms   ratio control/evaluate = {t_ctl / t_eval:.1f}, "
+              f"control/evaluate_rows = {t_ctl / t_rows:.1f}")
+        print(f"   worst relative difference over RideMetrics.NUMERIC: {worst:.1e} "
+              f"(a_v {mc.a_v:.10f} vs {me.a_v:.10f})")
     except ImportError:
         print("\n2. skipped: python-control not installed (pip install -e '.[bench]')")
 
-    rows = 100 if args.quick else 400
-    X = np.linspace(4.0e5, 7.0e5, rows)[:, None]
-    print(f"\n3. batch engine, {rows} evaluations (k_56_z overrides)")
+    rows = 200 if args.quick else 800
+    X = np.linspace(0.86 * k0, 1.14 * k0, rows)[:, None]
+    print(f"\n3. batch engine, {rows} evaluations (k_56_z overrides, chunks of {chunk})")
     rates = {}
     for jobs, backend in ((1, "sequential"), (2, "loky")):
-        r = evaluate_batch(d, ["k_56_z"], X, ["a_v"], n_jobs=jobs, backend=backend, progress=False)
-        r = evaluate_batch(d, ["k_56_z"], X, ["a_v"], n_jobs=jobs, backend=backend, progress=False)
-        rates[jobs] = rows / r.elapsed_s
-        print(f"   {jobs} worker(s) ({backend:10s}) {rates[jobs]:8.1f} evaluations/s")
+        evaluate_batch(d, ["k_56_z"], X[: 4 * chunk], ["a_v"], n_jobs=jobs, backend=backend, progress=False)
+        best = 0.0
+        for _ in range(2):
+            r = evaluate_batch(d, ["k_56_z"], X, ["a_v"], n_jobs=jobs, backend=backend, progress=False)
+            assert r.ok.all()
+            best = max(best, rows / r.elapsed_s)
+        rates[jobs] = best
+        print(f"   {jobs} worker(s) ({backend:10s}) {rates[jobs]:8.1f} evaluations/s (best of 2)")
     print(f"   speed-up 2 vs 1: {rates[2] / rates[1]:.2f} (parallel efficiency {rates[2] / rates[1] / 2:.0%})")
 
     print("\n4. a_v error against a 20 000-point reference")
@@ -151,7 +177,7 @@ def main(argv=None):
         print(f"   {n_dof} DoF (track {te}): {t * 1e3:8.2f} ms")
     sc_b = []
     for B in (10, 40, 160):
-        Xb = np.linspace(4.0e5, 7.0e5, B)[:, None]
+        Xb = np.linspace(0.86 * k0, 1.14 * k0, B)[:, None]
         r = evaluate_batch(d, ["k_56_z"], Xb, ["a_v"], backend="sequential", progress=False)
         sc_b.append((B, r.elapsed_s))
         print(f"   {B:4d} designs (sequential): {r.elapsed_s:6.2f} s ({r.elapsed_s / B * 1e3:.2f} ms each)")

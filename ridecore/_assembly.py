@@ -125,7 +125,7 @@ class ParametricMatrices:
         """
         coefs = {name: [f(values, speed_m_s) for f in self.coefs[name]] for name in self.bases}
         out = {}
-        if all(isinstance(c, float | int) for cs in coefs.values() for c in cs):
+        if not any(isinstance(v, np.ndarray) and v.ndim for v in values.values()):
             # one design (the common case): plain float vectors, no broadcasting
             for name, basis in self.bases.items():
                 nz, packed = self._packed[name]

@@ -34,7 +34,8 @@ from ._model import build_human_model, build_model, kmh_to_m_s
 from ._response import lagged_psd, lagged_response_psd
 from ._static import static_elongations
 from ._validation import ParameterError, check_choice, check_positive
-from .iso2631._boundaries import _limit_table
+from .iso2631._boundaries import _F_MAX_HZ, _F_MIN_HZ, _limit_table
+from .iso2631._indices import _sperling_from_ms, _sperling_weights
 from .track import input_spectral_matrix
 
 __all__ = [
@@ -588,6 +589,24 @@ def _rigid_seat_peaks(human_values: tuple, f_key) -> tuple[float, float, float, 
     return float(vf[0]), float(vp[0]), float(bf[0]), float(bp[0])
 
 
+@functools.lru_cache(maxsize=32)
+def _exposure_tables(f_key, boundary: str):
+    """(assessment layout, limits z, limits y (n_exposure, n_band)) of the ISO 2631:1985
+    boundaries on the grid's bands (iso2631.assess_exposure), cached."""
+    bands = _quadrature(f_key).bands
+    ex = iso2631.assess_exposure(bands, np.zeros(bands.nominal_hz.size), "z", boundary=boundary)
+    key = tuple(ex.nominal_hz.tolist())
+    return ex, _limit_table(boundary, key, ex.exposures_h, "z"), _limit_table(boundary, key, ex.exposures_h, "y")
+
+
+@functools.lru_cache(maxsize=32)
+def _sperling_weights_cached(f_key, axis: str) -> np.ndarray:
+    """∫ B² G df weights of the Sperling index (iso2631.sperling_wz) on the grid."""
+    w = _sperling_weights(frequency_grid(*f_key), axis)
+    w.flags.writeable = False
+    return w
+
+
 @dataclass(frozen=True)
 class _MetricArrays:
     """The metrics of B designs on one grid, batch axis first (see RideMetrics for
@@ -603,7 +622,7 @@ class _MetricArrays:
     band_rms_y: np.ndarray
     weighted_z: np.ndarray
     weighted_y: np.ndarray
-    exposure_z: object  # ExposureAssessment of the first row's shape: times, nominal f
+    exposure_z: object  # an ExposureAssessment giving the layout: exposure times, nominal f
     outside_z: np.ndarray  # (B, n_exposure, n_band) bool
     outside_y: np.ndarray
     vsth: np.ndarray
@@ -642,11 +661,8 @@ def _metric_arrays(f_key, outputs, He, B_e, P, factors, exposure_boundary) -> _M
     wz_b, wy_b = _band_weights("Wk", f_key) * bz, _band_weights("Wd", f_key) * by
     # eq. 19 in the order of iso2631.vibration_total_value ({"z": ..., "y": ...})
     a_v = np.sqrt((factors["z"] * a_wz) ** 2 + (factors["y"] * a_wy) ** 2)
-    ex = iso2631.assess_exposure(Q.bands, wz_b[0], "z", boundary=exposure_boundary)
-    assessed = (ex.nominal_hz >= 1.0) & (ex.nominal_hz <= 80.0)
-    fkey = tuple(ex.nominal_hz.tolist())
-    limz = _limit_table(exposure_boundary, fkey, ex.exposures_h, "z")
-    limy = _limit_table(exposure_boundary, fkey, ex.exposures_h, "y")
+    ex, limz, limy = _exposure_tables(f_key, exposure_boundary)
+    assessed = (ex.nominal_hz >= _F_MIN_HZ) & (ex.nominal_hz <= _F_MAX_HZ)  # the 1985 boundaries' range
     outside_z = assessed & (wz_b[:, None, :] / limz > 1.0)
     outside_y = assessed & (wy_b[:, None, :] / limy > 1.0)
 
@@ -670,8 +686,8 @@ def _metric_arrays(f_key, outputs, He, B_e, P, factors, exposure_boundary) -> _M
         vsth=vsth, vbth=vbth,
         vsth_peak=_peaks(f, np.abs(vsth), t_lo, t_hi), vbth_peak=_peaks(f, np.abs(vbth), t_lo, t_hi),
         rms_seat_z=np.sqrt(Gz @ Q.comfort), rms_seat_y=np.sqrt(Gy @ Q.comfort),
-        sperling_z=np.asarray(iso2631.sperling_wz(f, Gfz, "z"), dtype=float).reshape(-1),
-        sperling_y=np.asarray(iso2631.sperling_wz(f, Gfy, "y"), dtype=float).reshape(-1),
+        sperling_z=_sperling_from_ms(Gfz @ _sperling_weights_cached(f_key, "z")),
+        sperling_y=_sperling_from_ms(Gfy @ _sperling_weights_cached(f_key, "y")),
         n_mv=np.asarray(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb), dtype=float).reshape(-1),
         sigma=sigma,
     )

@@ -40,6 +40,7 @@ __all__ = [
     "FrfResult",
     "frf",
     "coupling_blocks",
+    "coupling_labels",
     "modal_factors",
     "state_matrix",
     "check_stability",
@@ -137,27 +138,36 @@ def _components_of(pattern_bytes: bytes, n: int) -> np.ndarray:
     return labels
 
 
-def coupling_blocks(
-    M: np.ndarray,
-    C: np.ndarray,
-    K: np.ndarray,
-    B: np.ndarray,
-    S: np.ndarray,
-) -> list[np.ndarray]:
-    """Index arrays of the DoF blocks that an input reaches and an output observes.
-
-    M, C, K: (..., n, n); B: (..., n, n_in) input force pattern (Kq and Cq
-    together); S: (n_out, n) output rows.  A block is a connected component of
-    the coupling graph of M, C and K.
-    """
-    n = M.shape[-1]
+def coupling_labels(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Connected-component label (n,) of every DoF in the coupling graph of M, C, K
+    ((..., n, n); a batch couples what any of its designs couples)."""
     pattern = (
         _nonzero_pattern(M, np.diagonal(M, axis1=-2, axis2=-1))
         | _nonzero_pattern(K, np.diagonal(K, axis1=-2, axis2=-1))
         | _nonzero_pattern(C, np.diagonal(C, axis1=-2, axis2=-1))
     )
     pattern = pattern | pattern.T
-    labels = _components_of(pattern.tobytes(), n)
+    return _components_of(pattern.tobytes(), M.shape[-1])
+
+
+def coupling_blocks(
+    M: np.ndarray,
+    C: np.ndarray,
+    K: np.ndarray,
+    B: np.ndarray,
+    S: np.ndarray,
+    labels: np.ndarray | None = None,
+) -> list[np.ndarray]:
+    """Index arrays of the DoF blocks that an input reaches and an output observes.
+
+    M, C, K: (..., n, n); B: (..., n, n_in) input force pattern (Kq and Cq
+    together); S: (n_out, n) output rows.  A block is a connected component of
+    the coupling graph of M, C and K (``labels``: those of :func:`coupling_labels`,
+    if already known, e.g. ``Model.coupling_labels``).
+    """
+    n = M.shape[-1]
+    if labels is None:
+        labels = coupling_labels(M, C, K)
     Bany = np.abs(B).reshape(-1, n, B.shape[-1]).max(axis=(0, 2)) > 0
     Sany = np.any(S != 0, axis=0)
     reached = np.zeros(int(labels.max()) + 1, dtype=bool)

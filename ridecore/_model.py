@@ -91,6 +91,14 @@ class Model:
     def n_dof(self) -> int:
         return len(self.dofs)
 
+    @functools.cached_property
+    def coupling_labels(self) -> np.ndarray:
+        """Coupling-graph component of each DoF (ridecore._frf.coupling_labels),
+        computed once per model: the response and the static solve both split by it."""
+        from ._frf import coupling_labels
+
+        return coupling_labels(self.M, self.C, self.K)
+
     @property
     def batch_shape(self) -> tuple[int, ...]:
         return self.M.shape[:-2]

@@ -221,8 +221,10 @@ def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
     He = np.zeros(batch + (n_out, 4, f.size), dtype=complex)
     Hf = He.reshape((nb,) + He.shape[-3:])
     pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
-    modal = []  # (rows, dirs, lam, L, Rk, Rc or None) per block, batch axis flattened
-    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([_flat(Bk), _flat(Bc)], -1), S):
+    modal = []  # (index of (rows, dirs) or None, r, lam, L, Rk, Rc or None) per block, batch flattened
+    labels = getattr(model, "coupling_labels", None)
+    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([_flat(Bk), _flat(Bc)], -1), S,
+                               labels=labels):
         # the directions that reach this block (over every wheelset and design)
         size = np.abs(np.concatenate([Bk[..., idx, :, :], Bc[..., idx, :, :]], axis=-3))
         size = size.reshape(-1, 4).max(axis=0)
@@ -242,18 +244,19 @@ def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
             He[..., rows[:, None], dirs[None, :], :] += np.einsum("fw,...fowk->...okf", p, Hb, optimize=True)
             continue
         lam, L, Rk, Rc = factors
-        modal.append((rows, dirs, lam.reshape(nb, -1), L.reshape((nb,) + L.shape[-2:]),
+        modal.append((np.ix_(rows, dirs) if (dirs.size < 4 or rows.size < n_out) else None, dirs.size,
+                      lam.reshape(nb, -1), L.reshape((nb,) + L.shape[-2:]),
                       Rk.reshape((nb,) + Rk.shape[-2:]), Rc.reshape((nb,) + Rc.shape[-2:]) if damped else None))
     P = np.zeros((nb, n_out, f.size)) if psd else None
     # the products design by design: their operands (2n, r, n_freq) and the design's
     # H_e stay in cache, where one product over many designs is bound by memory traffic
     for b in range(nb):
-        for rows, dirs, lam, L, Rk, Rc in modal:
-            Hb = _block_products(lam[b], L[b], Rk[b], None if Rc is None else Rc[b], pT, w, dirs.size)
-            if dirs.size == 4 and rows.size == n_out:
+        for sel, r, lam, L, Rk, Rc in modal:
+            Hb = _block_products(lam[b], L[b], Rk[b], None if Rc is None else Rc[b], pT, w, r)
+            if sel is None:  # the block moves every output along every direction
                 Hf[b] += Hb
             else:
-                Hf[b][np.ix_(rows, dirs)] += Hb
+                Hf[b][sel] += Hb
         if psd:
             _psd_into(P[b], Hf[b], s)
     # public layout: frequency first, matrix axes last (a view, no copy)

@@ -94,7 +94,22 @@ def sperling_wz(
     f, p = _check_spectrum(f_hz, psd)
     axis = check_choice(axis, "axis", _AXES)
     ms = integrate_psd(f, _sperling_weighting(f, axis) ** 2 * p, f_lo_hz, f_hi_hz, outside=outside)
+    return _sperling_from_ms(ms)
+
+
+def _sperling_from_ms(ms):
+    """Wz from the B-weighted mean square ∫ B² G_a df in (m/s²)² (see sperling_wz)."""
     return (_PEAK_SQ_PER_MS * _CM2_PER_M2 * ms) ** _EXPONENT
+
+
+def _sperling_weights(f_hz, axis: str = "z", f_lo_hz: float = 0.5, f_hi_hz: float = 30.0) -> np.ndarray:
+    """Weights w (n_freq,) with w @ G_a = ∫ B² G_a df of :func:`sperling_wz` on this
+    grid: the integral is linear in G_a, so it is applied once to the identity (for
+    studies that evaluate thousands of spectra on one grid)."""
+    f = np.asarray(f_hz, dtype=float)
+    axis = check_choice(axis, "axis", _AXES)
+    eye = _sperling_weighting(f, axis)[:, None] ** 2 * np.eye(f.size)
+    return np.ascontiguousarray(integrate_psd(f, eye, f_lo_hz, f_hi_hz, outside="raise"))
 
 
 def sperling_label(wz: float) -> str:
