@@ -666,8 +666,14 @@ def _metric_arrays(f_key, outputs, He, B_e, P, factors, exposure_boundary) -> _M
     outside_z = assessed & (wz_b[:, None, :] / limz > 1.0)
     outside_y = assessed & (wy_b[:, None, :] / limy > 1.0)
 
+    d = np.diagonal(B_e, axis1=-2, axis2=-1)
+    diagonal = np.count_nonzero(B_e) == np.count_nonzero(d)  # as lagged_response returns it
+
     def cross(a, b):
-        return np.einsum("bfk,fkl,bfl->bf", He[:, :, col[a]], B_e, np.conj(He[:, :, col[b]]))
+        ha, hb = He[:, :, col[a]], np.conj(He[:, :, col[b]])
+        if diagonal:
+            return np.sum(ha * hb * d, axis=-1)
+        return np.einsum("bfk,fkl,bfl->bf", ha, B_e, hb)
 
     vsth = cross("head_z", "seat_z") / P[:, :, col["seat_z"]]
     vbth = cross("head_z", "backrest_z") / P[:, :, col["backrest_z"]]
