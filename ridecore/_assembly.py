@@ -133,14 +133,19 @@ class ParametricMatrices:
                 m[nz] = np.array(coefs[name], dtype=float) @ packed
                 out[name] = m.reshape(basis.shape[1:])
             return out
-        coefs = {name: [np.asarray(c, dtype=float) for c in cs] for name, cs in coefs.items()}
         # one batch shape for every matrix, even those no batched parameter touches
-        batch = np.broadcast_shapes(*(c.shape for cs in coefs.values() for c in cs))
+        batch = np.broadcast_shapes(*(np.shape(c) for cs in coefs.values() for c in cs))
         for name, basis in self.bases.items():
             nz, packed = self._packed[name]
-            c = np.stack([np.broadcast_to(x, batch) for x in coefs[name]], axis=-1)
+            cs = coefs[name]
+            varying = [i for i, c in enumerate(cs) if np.ndim(c)]
+            fixed = np.array([0.0 if np.ndim(c) else float(c) for c in cs])
             m = np.zeros(batch + (basis.shape[1] * basis.shape[2],))
-            m[..., nz] = c @ packed
+            # terms no batched parameter touches once, the others per design
+            m[..., nz] = fixed @ packed
+            if varying:
+                c = np.stack([np.broadcast_to(np.asarray(cs[i], dtype=float), batch) for i in varying], axis=-1)
+                m[..., nz] += c @ packed[varying]
             out[name] = m.reshape(batch + basis.shape[1:])  # (..., rows, cols)
         return out
 

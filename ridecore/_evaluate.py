@@ -242,10 +242,12 @@ class RideSpectra:
     """Response spectra of one design on one track at one speed.
 
     f_hz: (n_freq,) Hz.  outputs: names of the response channels.
-    He: (n_freq, n_out, 4) complex displacement response to the leading
-    wheelset's rail inputs with the lags of the others (m/m); B: (n_freq, 4, 4)
-    their one-sided spectral matrix, m^2/Hz; so S_yy = He B He^H
-    (ridecore._response).
+    He: (n_freq, n_out, 4) complex displacement response (m/m) to the leading
+    wheelset's rail inputs, the others seeing them delayed, along the sum and
+    difference directions ridecore._response.INPUT_DIRECTIONS ((z_L +- z_R)/sqrt2,
+    (y_L +- y_R)/sqrt2; He V^T is the response to z_L, z_R, y_L, y_R); B:
+    (n_freq, 4, 4) their one-sided spectral matrix (diagonal), m^2/Hz; so
+    S_yy = He B He^H.
     """
 
     f_hz: np.ndarray

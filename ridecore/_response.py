@@ -21,7 +21,7 @@ orthonormal V of the sum and difference inputs, (z_L + z_R)/sqrt2,
 H_e diag(s) H_e^H, each PSD a sum of four squared moduli, and a decoupled block
 that none of the inputs along a direction can reach (its input matrix is
 orthogonal to it, found from the model) carries no product along it.  Equal to
-the general H S_qq H^H to round-off (tests/test_evaluate.py).
+the general H S_qq H^H to round-off (tests/test_response.py).
 """
 
 from __future__ import annotations
@@ -130,15 +130,10 @@ def _flat(X: np.ndarray) -> np.ndarray:
 
 
 def _mode_response(lam: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """g = 1 / (i w - lam), (..., 2n, n_freq), from real arithmetic: the conjugate
-    over the squared modulus (a complex division costs several times more)."""
-    re = -lam.real[..., :, None]
-    im = w - lam.imag[..., :, None]
-    den = re * re + im * im
-    g = np.empty(den.shape, dtype=complex)
-    g.real = re / den
-    g.imag = -im / den
-    return g
+    """g = 1 / (i w - lam), (..., 2n, n_freq): the modal frequency response, in place
+    on one array (complex reciprocal, Smith's algorithm in numpy)."""
+    g = 1j * w - lam[..., :, None]
+    return np.reciprocal(g, out=g)
 
 
 def lagged_response_psd(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
