@@ -162,3 +162,33 @@ def test_sparse_recombination_equals_the_dense_sum(paper):
         # same products, summed over the nonzero entries only: 1e-14 of the largest
         assert np.abs(mats[name] - dense).max() <= 1e-14 * max(np.abs(dense).max(), 1e-300)
         np.testing.assert_allclose(batched[name][0], mats[name], rtol=0, atol=1e-14 * np.abs(dense).max())
+
+
+def test_batched_rail_response_equals_the_direct_solve_per_design(paper):
+    """A batched model (leading axis of designs): each design's lagged response
+    equals its own direct solve (the products run design by design)."""
+    k = paper["k_56_z"] * np.array([0.9, 1.1])
+    model = build_model(paper, overrides={"k_56_z": k})
+    Sq = _inputs(paper, model)
+    H, _ = rail_response(model, Sq.f_hz, OUTPUTS, Sq)
+    assert H.shape[0] == 2
+    for b, kb in enumerate(k):
+        one = build_model(paper.with_overrides({"k_56_z": float(kb)}))
+        ref = _direct_lagged(one, Sq, OUTPUTS)
+        err = np.abs(H[b] - ref).max(axis=(0, 2)) / np.abs(ref).max(axis=(0, 2))
+        assert err.max() <= REL_MODAL
+
+
+def test_ill_conditioned_blocks_fall_back_to_the_direct_solve(paper, paper_model, monkeypatch):
+    """With the eigenvector-condition limit at 0 every block takes the direct route
+    of the lagged response; it must give the modal result (both within 1e-9)."""
+    import ridecore._frf as frf_module
+
+    Sq = _inputs(paper, paper_model)
+    modal, Be = lagged_response(paper_model, Sq.f_hz, OUTPUTS, Sq)
+    monkeypatch.setattr(frf_module, "MAX_EIGVEC_COND", 0.0)
+    direct, Be2 = lagged_response(paper_model, Sq.f_hz, OUTPUTS, Sq)
+    np.testing.assert_array_equal(Be, Be2)
+    assert not np.array_equal(modal, direct)  # the other route was taken
+    err = np.abs(modal - direct).max(axis=(0, 2)) / np.abs(direct).max(axis=(0, 2))
+    assert err.max() <= REL_MODAL
