@@ -30,7 +30,6 @@ import numpy as np
 
 import ridecore
 from ridecore import _evaluate as E
-from ridecore import iso2631
 from ridecore._batch import CHUNK_SIZE, evaluate_batch
 from ridecore._evaluate import _input_psd, frequency_grid
 from ridecore._frf import coupling_blocks, state_matrix
@@ -77,15 +76,14 @@ def control_pipeline(design, n_freq):
     f = frequency_grid(*f_key)
     Sq = _input_psd(s.track, f_key, m.speed_m_s, tuple(m.wheelset_x_m), s.lateral_cross,
                     s.vertical_cross, s.gamma_max)
-    outputs = E._ACC_OUTPUTS + tuple(n for n in m.selectors if n.startswith(tuple(E._WORKING_SPACE)))
+    outputs = E._ride_outputs(m)
     cols = [m.inputs.index(n) for n in Sq.names]
     sys = control.ss(*state_space(m, m.output_rows(outputs), cols))
     H = np.moveaxis(np.asarray(control.frequency_response(sys, 2 * np.pi * f).complex), -1, 0)
     P = np.einsum("fok,fkl,fol->fo", H, Sq.S, np.conj(H)).real
     ws = [o for o in outputs if o.startswith(tuple(E._WORKING_SPACE))]
     static = dict(zip(ws, map(float, static_elongations(m, ws))))
-    factors = dict(iso2631.AXIS_FACTORS[s.axis_factors])
-    arr = E._metric_arrays(f_key, outputs, H[None], Sq.S, P[None], factors, "fdp")
+    arr = E._metric_arrays(f_key, outputs, H[None], Sq.S, P[None], s.axis_factors, "fdp")
     return E._row_metrics(design, 0, arr, outputs, static, s.speed_kmh, s.track, s.axis_factors, n_freq,
                           "fdp", Sq.adjustments, m.dof_counts)
 

@@ -210,19 +210,25 @@ class Progress:
 # ---------------------------------------------------------------------------
 
 
+def _per_speed(eval_kwargs: Mapping) -> list[dict]:
+    """The evaluate keywords once per speed of ``speeds_kmh`` (or the one set)."""
+    speeds = eval_kwargs.get("speeds_kmh")
+    kw = {k: v for k, v in eval_kwargs.items() if k != "speeds_kmh"}
+    return [dict(speed_kmh=v, **kw) for v in speeds] if speeds else [kw]
+
+
+def _mean_outputs(metrics: Sequence, outputs: Sequence[str]) -> list[float]:
+    """Each output averaged over the RideMetrics of the speeds."""
+    return [float(np.mean([m.value(o) for m in metrics])) for o in outputs]
+
+
 def _metric_row(design: Design, outputs: Sequence[str], eval_kwargs: Mapping) -> list[float]:
     """The outputs of one whole design (``speeds_kmh``: averaged over the speeds)."""
     from ._evaluate import WorkingSpaceWarning, evaluate
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WorkingSpaceWarning)
-        speeds = eval_kwargs.get("speeds_kmh")
-        kw = {k: v for k, v in eval_kwargs.items() if k != "speeds_kmh"}
-        if speeds:
-            ms = [evaluate(design, speed_kmh=v, **kw) for v in speeds]
-            return [float(np.mean([m.value(o) for m in ms])) for o in outputs]
-        m = evaluate(design, **kw)
-        return [m.value(o) for o in outputs]
+        return _mean_outputs([evaluate(design, **kw) for kw in _per_speed(eval_kwargs)], outputs)
 
 
 def _metric_rows(base: Design, names, rows_x, outputs: Sequence[str], eval_kwargs: Mapping):
@@ -230,14 +236,9 @@ def _metric_rows(base: Design, names, rows_x, outputs: Sequence[str], eval_kwarg
     (ridecore._evaluate.evaluate_rows); outputs averaged over ``speeds_kmh``."""
     from ._evaluate import WorkingSpaceWarning, evaluate_rows
 
-    speeds = eval_kwargs.get("speeds_kmh")
-    kw = {k: v for k, v in eval_kwargs.items() if k != "speeds_kmh"}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WorkingSpaceWarning)
-        if speeds:
-            per_speed = [evaluate_rows(base, names, rows_x, speed_kmh=v, **kw) for v in speeds]
-        else:
-            per_speed = [evaluate_rows(base, names, rows_x, **kw)]
+        per_speed = [evaluate_rows(base, names, rows_x, **kw) for kw in _per_speed(eval_kwargs)]
     ys, errs = [], []
     for results in zip(*per_speed):
         err = next((r for r in results if isinstance(r, RideCoreError)), None)
@@ -245,7 +246,7 @@ def _metric_rows(base: Design, names, rows_x, outputs: Sequence[str], eval_kwarg
             ys.append([math.nan] * len(outputs))
             errs.append(f"{type(err).__name__}: {err}")
         else:
-            ys.append([float(np.mean([m.value(o) for m in results])) for o in outputs])
+            ys.append(_mean_outputs(results, outputs))
             errs.append(None)
     return ys, errs
 

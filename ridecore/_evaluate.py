@@ -31,7 +31,7 @@ from . import iso2631
 from ._design import Design, load_design
 from ._frf import frf
 from ._model import build_human_model, build_model, kmh_to_m_s
-from ._response import lagged_psd, lagged_response_psd
+from ._response import is_diagonal, lagged_psd, lagged_response_psd
 from ._static import static_elongations
 from ._validation import ParameterError, check_choice, check_positive
 from .iso2631._boundaries import _F_MAX_HZ, _F_MIN_HZ, _limit_table
@@ -289,6 +289,13 @@ class RideSpectra:
         return self.cross(out, ref) / self.psd_disp(ref)
 
 
+def _ride_outputs(model, extra_outputs: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """The response channels the metrics need: seat, backrest, head, floor, then every
+    working-space spring elongation of ``model`` (and ``extra_outputs``)."""
+    ws = tuple(name for name in model.selectors if name.startswith(tuple(_WORKING_SPACE)))
+    return _ACC_OUTPUTS + ws + tuple(extra_outputs)
+
+
 def ride_spectra(
     design: Design,
     speed_kmh: float | None = None,
@@ -298,29 +305,7 @@ def ride_spectra(
     extra_outputs: tuple[str, ...] = (),
 ) -> RideSpectra:
     """Response spectra at the seat, backrest, head and floor (plus extra outputs)."""
-    s = design.settings
-    speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
-    V = kmh_to_m_s(speed_kmh)
-    model = build_model(design, speed_kmh)
-    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
-    f = frequency_grid(*f_key)
-    outputs = _ACC_OUTPUTS + tuple(
-        name for name in model.selectors if name.startswith(tuple(_WORKING_SPACE))
-    ) + tuple(extra_outputs)
-    Sq = _input_psd(
-        s.track if track is None else track,
-        f_key,
-        V,
-        tuple(model.wheelset_x_m),
-        s.lateral_cross,
-        s.vertical_cross,
-        s.gamma_max,
-    )
-    He, B, P = lagged_response_psd(model, f, outputs, Sq)
-    ws = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
-    static = dict(zip(ws, map(float, static_elongations(model, ws))))
-    return RideSpectra(f, outputs, He, B, V, tuple(Sq.adjustments), dict(model.dof_counts),
-                       P_disp=P, static_elongation=static)
+    return _spectra(design, None, speed_kmh, track, n_freq, tuple(extra_outputs)).row(None)
 
 
 def evaluate_rows(
@@ -356,16 +341,12 @@ def evaluate_rows(
             designs.append(err)
     good = [i for i, d in enumerate(designs) if isinstance(d, Design)]
     s = base.settings
-    speed = s.speed_kmh if speed_kmh is None else check_positive(speed_kmh, "speed_kmh", "km/h")
-    track_name = s.track if track is None else track
-    factor_set = s.axis_factors if axis_factors is None else axis_factors
-    check_choice(factor_set, "axis_factors", iso2631.AXIS_FACTORS)
+    speed, track_name, factor_set = _resolve_settings(base, speed_kmh, track, axis_factors)
     out: list = list(designs)
     batch = None
     if len(good) > 1 and not set(names) & set(GEOMETRY_PARAMETERS):
         try:
-            batch = _spectra_batch(base, {n: X[good, j] for j, n in enumerate(names)}, speed, track_name,
-                                   n_freq)
+            batch = _spectra(base, {n: X[good, j] for j, n in enumerate(names)}, speed, track_name, n_freq)
         except RideCoreError:
             batch = None  # some row is unstable: find it row by row below
     if batch is None:
@@ -378,13 +359,11 @@ def evaluate_rows(
                 out[i] = err
         return out
     f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
-    factors = dict(iso2631.AXIS_FACTORS[factor_set])
-    arr = _metric_arrays(f_key, batch.outputs, batch.He, batch.B, batch.P, factors, exposure_boundary)
+    arr = _metric_arrays(f_key, batch.outputs, batch.He, batch.B, batch.P, factor_set, exposure_boundary)
     for k, i in enumerate(good):
         try:
-            static = dict(zip(batch.elements, map(float, batch.static[k])))
-            out[i] = _row_metrics(designs[i], k, arr, batch.outputs, static, speed, track_name, factor_set,
-                                  n_freq, exposure_boundary, batch.adjustments, batch.dof_counts)
+            out[i] = _row_metrics(designs[i], k, arr, batch.outputs, batch.static_of(k), speed, track_name,
+                                  factor_set, n_freq, exposure_boundary, batch.adjustments, batch.dof_counts)
         except RideCoreError as err:
             out[i] = err
     return out
@@ -392,9 +371,9 @@ def evaluate_rows(
 
 @dataclass(frozen=True)
 class _SpectraBatch:
-    """Spectra of B designs on one grid: He (B, n_freq, n_out, 4) along the input
-    directions, B (n_freq, 4, 4), P (B, n_freq, n_out) m^2/Hz, static (B, n_el) m
-    for the working-space ``elements``."""
+    """Spectra of B designs on one grid (or of one design: no leading axis): He
+    (B, n_freq, n_out, 4) along the input directions, B (n_freq, 4, 4), P (B, n_freq,
+    n_out) m^2/Hz, static (B, n_el) m for the working-space ``elements``."""
 
     f_hz: np.ndarray
     outputs: tuple[str, ...]
@@ -407,19 +386,27 @@ class _SpectraBatch:
     adjustments: tuple[str, ...]
     dof_counts: Mapping[str, int]
 
+    def static_of(self, k: int | None) -> dict[str, float]:
+        """{element: static elongation, m} of design k (None: of the one design)."""
+        return dict(zip(self.elements, map(float, self.static if k is None else self.static[k])))
 
-def _spectra_batch(design, overrides, speed_kmh, track, n_freq) -> _SpectraBatch:
-    """Spectra of the designs that differ from ``design`` in non-geometric
-    parameters ({name: array (B,)}), from one batched model."""
+    def row(self, k: int | None) -> RideSpectra:
+        """RideSpectra of design k (None: the spectra are of one design)."""
+        He, P = (self.He, self.P) if k is None else (self.He[k], self.P[k])
+        return RideSpectra(self.f_hz, self.outputs, He, self.B, self.speed_m_s, self.adjustments,
+                           self.dof_counts, P_disp=P, static_elongation=self.static_of(k))
+
+
+def _spectra(design, overrides, speed_kmh, track, n_freq, extra_outputs=()) -> _SpectraBatch:
+    """Spectra of ``design``, or with ``overrides`` ({name: array (B,)} of
+    non-geometric parameters) of B designs from one batched model."""
     s = design.settings
     speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
     V = kmh_to_m_s(speed_kmh)
     model = build_model(design, speed_kmh, overrides=overrides)
     f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
     f = frequency_grid(*f_key)
-    outputs = _ACC_OUTPUTS + tuple(
-        name for name in model.selectors if name.startswith(tuple(_WORKING_SPACE))
-    )
+    outputs = _ride_outputs(model, extra_outputs)
     Sq = _input_psd(s.track if track is None else track, f_key, V, tuple(model.wheelset_x_m),
                     s.lateral_cross, s.vertical_cross, s.gamma_max)
     He, B, P = lagged_response_psd(model, f, outputs, Sq)
@@ -438,12 +425,8 @@ def ride_spectra_batch(
 ) -> list[RideSpectra]:
     """RideSpectra of B designs that differ from ``design`` in non-geometric
     parameters ({name: array (B,)}), from one batched model."""
-    b = _spectra_batch(design, overrides, speed_kmh, track, n_freq)
-    return [
-        RideSpectra(b.f_hz, b.outputs, b.He[k], b.B, b.speed_m_s, b.adjustments, b.dof_counts,
-                    P_disp=b.P[k], static_elongation=dict(zip(b.elements, map(float, b.static[k]))))
-        for k in range(b.He.shape[0])
-    ]
+    b = _spectra(design, overrides, speed_kmh, track, n_freq)
+    return [b.row(k) for k in range(b.He.shape[0])]
 
 
 @dataclass(frozen=True)
@@ -639,7 +622,7 @@ class _MetricArrays:
     sigma: Mapping[str, np.ndarray]  # stage -> (B, n_elements) r.m.s. deflection, m
 
 
-def _metric_arrays(f_key, outputs, He, B_e, P, factors, exposure_boundary) -> _MetricArrays:
+def _metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary) -> _MetricArrays:
     """Every spectral metric of B designs at once.
 
     He: (B, n_freq, n_out, k) response along the input directions, B_e (n_freq, k, k)
@@ -662,6 +645,7 @@ def _metric_arrays(f_key, outputs, He, B_e, P, factors, exposure_boundary) -> _M
     bz, by = np.sqrt(np.maximum(bz2, 0.0)), np.sqrt(np.maximum(by2, 0.0))
     wz_b, wy_b = _band_weights("Wk", f_key) * bz, _band_weights("Wd", f_key) * by
     # eq. 19 in the order of iso2631.vibration_total_value ({"z": ..., "y": ...})
+    factors = iso2631.AXIS_FACTORS[factor_set]
     a_v = np.sqrt((factors["z"] * a_wz) ** 2 + (factors["y"] * a_wy) ** 2)
     ex, limz, limy = _exposure_tables(f_key, exposure_boundary)
     assessed = (ex.nominal_hz >= _F_MIN_HZ) & (ex.nominal_hz <= _F_MAX_HZ)  # the 1985 boundaries' range
@@ -669,7 +653,7 @@ def _metric_arrays(f_key, outputs, He, B_e, P, factors, exposure_boundary) -> _M
     outside_y = assessed & (wy_b[:, None, :] / limy > 1.0)
 
     d = np.diagonal(B_e, axis1=-2, axis2=-1)
-    diagonal = np.count_nonzero(B_e) == np.count_nonzero(d)  # as lagged_response returns it
+    diagonal = is_diagonal(B_e)  # as lagged_response returns it
 
     def cross(a, b):
         ha, hb = He[:, :, col[a]], np.conj(He[:, :, col[b]])
@@ -834,21 +818,26 @@ def analyse(
     transmissibility curves behind them (for tables, CSVs and figures)."""
     if not isinstance(design, Design):
         design = load_design(design)
-    s = design.settings
-    speed_kmh = s.speed_kmh if speed_kmh is None else check_positive(speed_kmh, "speed_kmh", "km/h")
-    track_name = s.track if track is None else track
-    factor_set = s.axis_factors if axis_factors is None else axis_factors
-    check_choice(factor_set, "axis_factors", iso2631.AXIS_FACTORS)
+    speed_kmh, track_name, factor_set = _resolve_settings(design, speed_kmh, track, axis_factors)
     sp = ride_spectra(design, speed_kmh, track_name, n_freq=n_freq)
     return _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary)
+
+
+def _resolve_settings(design: Design, speed_kmh, track, axis_factors) -> tuple[float, str, str]:
+    """(speed km/h, track name, axis-factor set): the arguments given, or the design's
+    [evaluation] settings; a given speed must be positive, the factor set known."""
+    s = design.settings
+    speed = s.speed_kmh if speed_kmh is None else check_positive(speed_kmh, "speed_kmh", "km/h")
+    factor_set = s.axis_factors if axis_factors is None else axis_factors
+    check_choice(factor_set, "axis_factors", iso2631.AXIS_FACTORS)
+    return speed, (s.track if track is None else track), factor_set
 
 
 def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary):
     """The metrics of one design from its response spectra (the batch kernel, B = 1)."""
     s = design.settings
     f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
-    factors = dict(iso2631.AXIS_FACTORS[factor_set])
-    arr = _metric_arrays(f_key, sp.outputs, sp.He[None], sp.B, sp.P_disp[None], factors, exposure_boundary)
+    arr = _metric_arrays(f_key, sp.outputs, sp.He[None], sp.B, sp.P_disp[None], factor_set, exposure_boundary)
     metrics = _row_metrics(design, 0, arr, sp.outputs, sp.static_elongation, speed_kmh, track_name,
                            factor_set, n_freq, exposure_boundary, sp.adjustments, sp.dof_counts)
     Hh = _rigid_seat_frf(_human_key(design), f_key)

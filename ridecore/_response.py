@@ -35,6 +35,7 @@ __all__ = [
     "lagged_response_psd",
     "lagged_response_spectra",
     "lagged_psd",
+    "is_diagonal",
     "lag_factors",
     "rail_response",
     "INPUT_DIRECTIONS",
@@ -217,9 +218,8 @@ def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
     Hf = He.reshape((nb,) + He.shape[-3:])
     pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
     modal = []  # (index of (rows, dirs) or None, r, lam, L, Rk, Rc or None) per block, batch flattened
-    labels = getattr(model, "coupling_labels", None)
     for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([_flat(Bk), _flat(Bc)], -1), S,
-                               labels=labels):
+                               labels=model.coupling_labels):
         # the directions that reach this block (over every wheelset and design)
         size = np.abs(np.concatenate([Bk[..., idx, :, :], Bc[..., idx, :, :]], axis=-3))
         size = size.reshape(-1, 4).max(axis=0)
@@ -273,16 +273,18 @@ def _psd_into(P: np.ndarray, H: np.ndarray, s: np.ndarray) -> None:
             P += t
 
 
+def is_diagonal(B: np.ndarray) -> bool:
+    """Whether every (..., k, k) matrix of B is diagonal (no off-diagonal nonzero)."""
+    return np.count_nonzero(B) == np.count_nonzero(np.diagonal(B, axis1=-2, axis2=-1))
+
+
 def lagged_psd(He: np.ndarray, B: np.ndarray) -> np.ndarray:
     """Diagonal of S_yy = He B He^H: PSDs (..., n_freq, n_out), m^2/Hz.
 
     For a diagonal B (as :func:`lagged_response` returns it) the sum of
     B_mm |h_m|^2; for any other B the general product.
     """
-    n = B.shape[-1]
-    off = B.copy()
-    off[:, np.arange(n), np.arange(n)] = 0.0
-    if np.any(off):
+    if not is_diagonal(B):
         return np.einsum("...fok,fkl,...fol->...fo", He, B, np.conj(He)).real
     Hf = np.moveaxis(He, -3, -1)  # (..., n_out, n_dir, n_freq): contiguous as lagged_response returns it
     d = np.diagonal(B, axis1=-2, axis2=-1).real  # (n_freq, n_dir)

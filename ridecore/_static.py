@@ -28,7 +28,7 @@ def static_elongations(model, elements: Sequence[str]) -> np.ndarray:
     rows = model.output_rows(list(elements))
     q = np.zeros(Q.shape)
     for idx in coupling_blocks(model.M, model.C, model.K, Q[..., :, None], rows,
-                               labels=getattr(model, "coupling_labels", None)):
+                               labels=model.coupling_labels):
         Kb = model.K[..., idx[:, None], idx[None, :]]
         q[..., idx] = np.linalg.solve(Kb, Q[..., idx, None])[..., 0]
     return q @ rows.T
