@@ -94,20 +94,21 @@ def _solve_mass(M: np.ndarray, X: np.ndarray) -> np.ndarray:
 
 
 def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """First-order state matrix A (..., 2n, 2n) for the state (q, q')."""
+    """First-order state matrix A (..., 2n, 2n) for the state (q, q'):
+    A = [[0, I], [-M^-1 K, -M^-1 C]]."""
     n = M.shape[-1]
-    MK = _solve_mass(M, K)
-    MC = _solve_mass(M, C)
-    batch = M.shape[:-2]
-    A = np.zeros(batch + (2 * n, 2 * n))
-    A[..., :n, n:] = np.eye(n)
-    A[..., n:, :n] = -MK
-    A[..., n:, n:] = -MC
+    A = np.zeros(M.shape[:-2] + (2 * n, 2 * n))
+    i = np.arange(n)
+    A[..., i, n + i] = 1.0
+    # one mass solve for both lower blocks: [-M^-1 K, -M^-1 C]
+    np.negative(_solve_mass(M, np.concatenate([K, C], axis=-1)), out=A[..., n:, :])
     return A
 
 
 def check_stability(lam: np.ndarray, speed_m_s: float | None = None) -> None:
     """Raise UnstableSystemError if any eigenvalue has a positive real part."""
+    if not np.any(lam.real > 1e-9):  # the common case: nothing above the absolute floor
+        return
     scale = np.max(np.abs(lam), axis=-1, keepdims=True)
     bad = lam.real > np.maximum(UNSTABLE_REL * scale, 1e-9)
     if np.any(bad):

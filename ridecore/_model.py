@@ -57,6 +57,10 @@ def kmh_to_m_s(speed_kmh: float) -> float:
     return check_positive(speed_kmh, "speed_kmh", "km/h") / 3.6
 
 
+#: output rows of recent (selectors, outputs): see Model.output_rows
+_ROWS_CACHE: dict = {}
+
+
 @dataclass(frozen=True)
 class Model:
     """A linear model ready for the FRF core.
@@ -104,7 +108,16 @@ class Model:
         return self.M.shape[:-2]
 
     def output_rows(self, outputs: Sequence[str | np.ndarray]) -> np.ndarray:
-        """Stack named outputs (or given rows) into (n_out, n_dof)."""
+        """Stack named outputs (or given rows) into (n_out, n_dof).
+
+        Rows of named outputs are read-only and cached per selector set (one per
+        geometry): every design of a study asks for the same rows."""
+        named = all(isinstance(o, str) for o in outputs)
+        if named:
+            key = (id(self.selectors), tuple(outputs))
+            hit = _ROWS_CACHE.get(key)
+            if hit is not None and hit[0] is self.selectors:
+                return hit[1]
         rows = []
         for o in outputs:
             if isinstance(o, str):
@@ -115,7 +128,14 @@ class Model:
                 rows.append(self.selectors[o])
             else:
                 rows.append(np.asarray(o, dtype=float))
-        return np.stack(rows) if rows else np.zeros((0, self.n_dof))
+        S = np.stack(rows) if rows else np.zeros((0, self.n_dof))
+        if named:
+            S.flags.writeable = False
+            if len(_ROWS_CACHE) >= 64:
+                _ROWS_CACHE.pop(next(iter(_ROWS_CACHE)))
+            # the entry holds the selectors, so their id cannot be reused while cached
+            _ROWS_CACHE[key] = (self.selectors, S)
+        return S
 
     def carbody_point(self, x: float, y: float, z: float, axis: str) -> np.ndarray:
         """Row (n_dof,): displacement of the carbody point (x, y, z) m along axis,
@@ -484,7 +504,7 @@ def build_model(
             values[k] = arr
     geometry = tuple((k, float(values[k])) for k in GEOMETRY_PARAMETERS)
     pm, selectors, counts, ws_x = _parametric(geometry, te)
-    mats = pm.evaluate(values, V)
+    mats = pm.evaluate(values, V, batched=bool(overrides))
     return Model(
         M=mats["M"],
         C=mats["C"],

@@ -26,6 +26,8 @@ the general H S_qq H^H to round-off (tests/test_response.py).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ._frf import _direct, coupling_blocks, modal_factors
@@ -66,13 +68,19 @@ _LAG_CACHE: dict[int, tuple] = {}
 
 
 def _cached_factors(inputs) -> tuple:
-    """(p, B, names, s) of an InputPSD, read-only arrays, cached per object."""
+    """(p, B, names, s, P2) of an InputPSD, read-only arrays, cached per object.
+
+    P2 (2 n_w, n_freq) = [p^T; i w p^T] stacks the lag factors with their
+    derivative factors, so that sum_w p_w (Rk + i w Rc)_w is one product
+    [Rk_w | Rc_w] @ P2 (_block_products)."""
     hit = _LAG_CACHE.get(id(inputs))
     if hit is not None and hit[0] is inputs:
         return hit[1]
     p, B, names = _lag_factors(inputs)
-    out = (p, B, names, input_spectra(B))
-    for a in (p, B, out[3]):
+    pT = p.T
+    P2 = np.ascontiguousarray(np.concatenate([pT, (2j * np.pi * inputs.f_hz) * pT]))
+    out = (p, B, names, input_spectra(B), P2)
+    for a in out[:2] + out[3:]:
         a.flags.writeable = False
     if len(_LAG_CACHE) >= 16:
         _LAG_CACHE.pop(next(iter(_LAG_CACHE)))
@@ -132,7 +140,8 @@ def _flat(X: np.ndarray) -> np.ndarray:
 
 def _mode_response(lam: np.ndarray, w: np.ndarray) -> np.ndarray:
     """g = 1 / (i w - lam), (..., 2n, n_freq): the modal frequency response, in place
-    on one array (complex reciprocal, Smith's algorithm in numpy)."""
+    on one array (complex reciprocal, Smith's algorithm in numpy; the same
+    formula in real arithmetic is no faster)."""
     g = 1j * w - lam[..., :, None]
     return np.reciprocal(g, out=g)
 
@@ -176,22 +185,96 @@ def rail_response(model, f_hz, outputs, inputs) -> tuple[np.ndarray, np.ndarray]
     return He @ INPUT_DIRECTIONS.T, lag_factors(inputs)[1]
 
 
-def _block_products(lam, L, Rk, Rc, pT, w, r) -> np.ndarray:
+def _block_products(lam, L, RW, P2, w, r) -> np.ndarray:
     """H_e of one block of one design along its r directions: (n_rows, r, n_freq).
 
     H_e(w) = L diag(1/(iw - lam)) Σ_w p_w(w) (Rk + iw Rc)_w, with lam (2n,),
-    L (n_rows, 2n), Rk, Rc (2n, n_w * r) ordered (wheelset, direction) or Rc None,
-    pT (n_w, n_freq) the lag factors p_w = exp(-i w tau_w) transposed.
+    L (n_rows, 2n), RW (2n * r, m) = [Rk_w | Rc_w] per wheelset (_per_wheelset;
+    m = 2 n_w, or n_w without Rc) and P2 (2 n_w, n_freq) = [p^T; i w p^T] the lag
+    factors p_w = exp(-i w tau_w) and their derivative factors (_cached_factors).
     """
-    n_w = pT.shape[0]
     two_n = lam.shape[-1]
-    # sum over wheelsets as one GEMM: (2n*r, n_w) @ (n_w, n_freq) -> (2n, r, n_freq)
-    X = (_per_wheelset(Rk, n_w, r) @ pT).reshape(two_n, r, w.size)
-    if Rc is not None:
-        X += (1j * w) * (_per_wheelset(Rc, n_w, r) @ pT).reshape(two_n, r, w.size)
+    # sum over wheelsets, stiffness and damping inputs together: one GEMM
+    # (2n*r, m) @ (m, n_freq) -> (2n, r, n_freq)
+    X = (RW @ P2[: RW.shape[-1]]).reshape(two_n, r, w.size)
     X *= _mode_response(lam, w)[:, None, :]
     # output product as one GEMM: (n_rows, 2n) @ (2n, r * n_freq)
     return (L @ X.reshape(two_n, r * w.size)).reshape(L.shape[0], r, w.size)
+
+
+@dataclass(frozen=True)
+class _Block:
+    """What one decoupled block needs of a model's structure (index work only).
+
+    idx: its DoF (n_b,); sub: np.ix_(idx, idx); dirs: the input directions that
+    reach it (r,); bsub: np.ix_(idx, wheelsets, dirs) into the (n_dof, n_w, 4)
+    directional input matrices; rows: the outputs it moves; Sb (n_rows, n_b):
+    their selector rows; sel: np.ix_(rows, dirs) into H_e (n_out, 4, ...), or
+    None where the block moves every output along every direction.
+    """
+
+    idx: np.ndarray
+    sub: tuple
+    dirs: np.ndarray
+    bsub: tuple
+    rows: np.ndarray
+    Sb: np.ndarray
+    sel: tuple | None
+
+
+#: block plans and input columns of recent model structures, keyed by the
+#: structure (see _plan, _columns); a plan entry holds the output rows it was
+#: built from, so their id cannot be reused while cached
+_PLAN_CACHE: dict = {}
+_PLAN_CACHE_SIZE = 32
+
+
+def _remember(key, value):
+    if len(_PLAN_CACHE) >= _PLAN_CACHE_SIZE:
+        _PLAN_CACHE.pop(next(iter(_PLAN_CACHE)))
+    _PLAN_CACHE[key] = value
+    return value
+
+
+def _columns(model, per_w) -> np.ndarray:
+    """Input columns (n_w * 4,) of the wheelsets' rail inputs ``per_w`` in
+    ``model.inputs``, cached per (inputs, names)."""
+    key = ("cols", model.inputs, tuple(map(tuple, per_w)))
+    cols = _PLAN_CACHE.get(key)
+    if cols is None:
+        cols = np.array([model.inputs.index(n) for names in per_w for n in names])
+        cols.flags.writeable = False
+        _remember(key, cols)
+    return cols
+
+
+def _plan(model, S: np.ndarray, Bk: np.ndarray, Bc: np.ndarray) -> tuple[_Block, ...]:
+    """The blocks of ``model`` that the directional inputs Bk, Bc (..., n_dof, n_w, 4)
+    reach and S observes (ridecore._frf.coupling_blocks), each with the directions
+    that reach it.  What is read from the values every call: the coupling labels
+    (the graph of M, C, K) and which directions reach which block; the index work
+    built from them is cached under that pattern, so a change of values that
+    changes the pattern (a parameter set to zero) gets its own plan."""
+    labels = model.coupling_labels
+    n_dof = labels.size
+    # per DoF and direction, the largest input over every design and wheelset
+    size = np.maximum(np.abs(Bk), np.abs(Bc)).reshape((-1, n_dof, Bk.shape[-2], 4)).max(axis=(0, 2))
+    per_label = np.zeros((int(labels.max()) + 1, 4))
+    np.maximum.at(per_label, labels, size)
+    reach = per_label > INPUT_REACH_RTOL * per_label.max(axis=1, keepdims=True)
+    key = ("plan", id(S), labels.tobytes(), reach.tobytes())
+    hit = _PLAN_CACHE.get(key)
+    if hit is not None and hit[0] is S:
+        return hit[1]
+    n_out, n_w = S.shape[0], Bk.shape[-2]
+    blocks = []
+    for idx in coupling_blocks(model.M, model.C, model.K, size, S, labels=labels):
+        dirs = np.flatnonzero(reach[labels[idx[0]]])
+        rows = np.flatnonzero(np.any(S[:, idx] != 0.0, axis=1))  # the outputs this block moves
+        every = dirs.size == 4 and rows.size == n_out
+        blocks.append(_Block(idx, np.ix_(idx, idx), dirs, np.ix_(idx, np.arange(n_w), dirs), rows,
+                             S[np.ix_(rows, idx)], None if every else np.ix_(rows, dirs)))
+    return _remember(key, (S, tuple(blocks)))[1]
 
 
 def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
@@ -199,55 +282,51 @@ def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
     ``psd`` the PSDs (..., n_freq, n_out) as third item (formed design by design
     while that design's H_e is in cache; equal to lagged_psd(H_e, diag(s)))."""
     f = np.asarray(f_hz, dtype=float)
-    if f.shape != inputs.f_hz.shape or not np.array_equal(f, inputs.f_hz):
+    if f.shape != inputs.f_hz.shape or not (f is inputs.f_hz or np.array_equal(f, inputs.f_hz)):
         raise ValueError("f_hz must be the grid of the input spectral matrix")
     w = 2 * np.pi * f
-    p, B, per_w, s = _cached_factors(inputs)
+    p, B, per_w, s, P2 = _cached_factors(inputs)
     n_w = p.shape[1]
-    cols = np.array([[model.inputs.index(n) for n in names] for names in per_w])  # (n_w, 4)
-    S = model.output_rows(outputs)
+    S, cols = model.output_rows(outputs), _columns(model, per_w)
     # input columns along the directions: (..., n_dof, n_w, 4) @ V
     V = INPUT_DIRECTIONS
-    Bk = model.Kq[..., :, cols.ravel()].reshape(model.Kq.shape[:-1] + (n_w, 4)) @ V
-    Bc = model.Cq[..., :, cols.ravel()].reshape(model.Cq.shape[:-1] + (n_w, 4)) @ V
+    Bk = model.Kq[..., :, cols].reshape(model.Kq.shape[:-1] + (n_w, 4)) @ V
+    Bc = model.Cq[..., :, cols].reshape(model.Cq.shape[:-1] + (n_w, 4)) @ V
     batch = model.M.shape[:-2]
-    nb = int(np.prod(batch, dtype=int))
+    nb = 1
+    for n in batch:
+        nb *= n
     n_out = S.shape[0]
     # frequency-last layout inside the loop so every product is one contiguous GEMM
     He = np.zeros(batch + (n_out, 4, f.size), dtype=complex)
     Hf = He.reshape((nb,) + He.shape[-3:])
-    pT = np.ascontiguousarray(p.T)  # (n_w, n_freq)
-    modal = []  # (index of (rows, dirs) or None, r, lam, L, Rk, Rc or None) per block, batch flattened
-    for idx in coupling_blocks(model.M, model.C, model.K, np.concatenate([_flat(Bk), _flat(Bc)], -1), S,
-                               labels=model.coupling_labels):
-        # the directions that reach this block (over every wheelset and design)
-        size = np.abs(np.concatenate([Bk[..., idx, :, :], Bc[..., idx, :, :]], axis=-3))
-        size = size.reshape(-1, 4).max(axis=0)
-        dirs = np.flatnonzero(size > INPUT_REACH_RTOL * size.max())
-        r = dirs.size
-        rows = np.flatnonzero(np.any(S[:, idx] != 0.0, axis=1))  # the outputs this block moves
-        sub = np.ix_(idx, idx)
-        Mb, Cb, Kb = model.M[..., sub[0], sub[1]], model.C[..., sub[0], sub[1]], model.K[..., sub[0], sub[1]]
-        Sb = S[np.ix_(rows, idx)]
-        Bkr = _flat(Bk[..., idx, :, :][..., dirs])  # (..., n_b, n_w * r), ordered (wheelset, direction)
-        Bcr = _flat(Bc[..., idx, :, :][..., dirs])
-        damped = bool(np.any(Bcr))
+    modal = []  # (sel, r, lam, L, RW) per block, batch flattened
+    for blk in _plan(model, S, Bk, Bc):
+        r = blk.dirs.size
+        sub0, sub1 = blk.sub
+        Mb, Cb, Kb = model.M[..., sub0, sub1], model.C[..., sub0, sub1], model.K[..., sub0, sub1]
+        Bkr = _flat(Bk[(Ellipsis,) + blk.bsub])  # (..., n_b, n_w * r), ordered (wheelset, direction)
+        Bcr = _flat(Bc[(Ellipsis,) + blk.bsub])
+        damped = bool(Bcr.any())
         # eigen-decompositions and projections batched: one LAPACK call per matrix anyway
-        factors = modal_factors(Mb, Cb, Kb, Bkr, Bcr if damped else Bcr[..., :0], Sb, model.speed_m_s)
+        factors = modal_factors(Mb, Cb, Kb, Bkr, Bcr if damped else Bcr[..., :0], blk.Sb, model.speed_m_s)
         if factors is None:  # ill-conditioned eigenvectors: direct solve of this block
-            Hb = _direct(Mb, Cb, Kb, Bkr, Bcr, Sb, w).reshape(batch + (f.size, rows.size, n_w, r))
-            He[..., rows[:, None], dirs[None, :], :] += np.einsum("fw,...fowk->...okf", p, Hb, optimize=True)
+            Hb = _direct(Mb, Cb, Kb, Bkr, Bcr, blk.Sb, w).reshape(batch + (f.size, blk.rows.size, n_w, r))
+            He[..., blk.rows[:, None], blk.dirs[None, :], :] += np.einsum("fw,...fowk->...okf", p, Hb,
+                                                                          optimize=True)
             continue
         lam, L, Rk, Rc = factors
-        modal.append((np.ix_(rows, dirs) if (dirs.size < 4 or rows.size < n_out) else None, dirs.size,
-                      lam.reshape(nb, -1), L.reshape((nb,) + L.shape[-2:]),
-                      Rk.reshape((nb,) + Rk.shape[-2:]), Rc.reshape((nb,) + Rc.shape[-2:]) if damped else None))
+        RW = _per_wheelset(Rk, n_w, r)  # (..., 2n * r, n_w)
+        if damped:
+            RW = np.concatenate([RW, _per_wheelset(Rc, n_w, r)], axis=-1)  # (..., 2n * r, 2 n_w)
+        modal.append((blk.sel, r, lam.reshape(nb, -1), L.reshape((nb,) + L.shape[-2:]),
+                      RW.reshape((nb,) + RW.shape[-2:])))
     P = np.zeros((nb, n_out, f.size)) if psd else None
     # the products design by design: their operands (2n, r, n_freq) and the design's
     # H_e stay in cache, where one product over many designs is bound by memory traffic
     for b in range(nb):
-        for sel, r, lam, L, Rk, Rc in modal:
-            Hb = _block_products(lam[b], L[b], Rk[b], None if Rc is None else Rc[b], pT, w, r)
+        for sel, r, lam, L, RW in modal:
+            Hb = _block_products(lam[b], L[b], RW[b], P2, w, r)
             if sel is None:  # the block moves every output along every direction
                 Hf[b] += Hb
             else:
@@ -255,7 +334,7 @@ def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
         if psd:
             _psd_into(P[b], Hf[b], s)
     # public layout: frequency first, matrix axes last (a view, no copy)
-    He = np.moveaxis(He, -1, -3)
+    He = He.swapaxes(-1, -2).swapaxes(-2, -3)
     if psd:
         return He, s, np.swapaxes(P.reshape(batch + P.shape[-2:]), -1, -2)
     return He, s

@@ -10,6 +10,7 @@ paper Table 3 read from the spring's free length.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -20,10 +21,18 @@ from ._model import GRAVITY
 __all__ = ["static_elongations"]
 
 
+@functools.lru_cache(maxsize=64)
+def _vertical(dofs: tuple[str, ...]) -> np.ndarray:
+    """1_z (n_dof,): 1 for every vertical translation DoF, read-only."""
+    ones_z = np.array([1.0 if d.endswith(".z") else 0.0 for d in dofs])
+    ones_z.flags.writeable = False
+    return ones_z
+
+
 def static_elongations(model, elements: Sequence[str]) -> np.ndarray:
     """Static elongations (..., n_el) in m of the named selector rows under gravity
     (the model may be batched: leading axes of M and K)."""
-    ones_z = np.array([1.0 if d.endswith(".z") else 0.0 for d in model.dofs])
+    ones_z = _vertical(model.dofs)
     Q = -GRAVITY * (model.M @ ones_z)  # (..., n_dof)
     rows = model.output_rows(list(elements))
     q = np.zeros(Q.shape)
