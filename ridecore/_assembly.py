@@ -40,14 +40,20 @@ Coef = Callable[[Mapping[str, np.ndarray], float], np.ndarray]
 
 def par(*names: str, factor: float = 1.0) -> Coef:
     """Coefficient = factor x product of the named parameters (SI)."""
+    return _product(names, factor, 0)
+
+
+def _product(names: tuple[str, ...], factor: float, speed_power: int) -> Coef:
+    """Coefficient factor x Π p[name] x V**speed_power.  Its terms are read by
+    ParametricMatrices, which evaluates all such coefficients of a model at once."""
 
     def coef(p, speed):
         out = factor
         for n in names:
             out = out * p[n]
-        return out
+        return out * speed**speed_power if speed_power else out
 
-    coef.names = names  # type: ignore[attr-defined]
+    coef.names, coef.factor, coef.speed_power = tuple(names), float(factor), int(speed_power)  # type: ignore[attr-defined]
     return coef
 
 
@@ -115,24 +121,71 @@ class ParametricMatrices:
             nz = np.flatnonzero(np.any(flat != 0.0, axis=0))
             packed[name] = (nz, np.ascontiguousarray(flat[:, nz]))
         object.__setattr__(self, "_packed", packed)
+        # coefficients that are products of parameters (par) are evaluated together,
+        # every matrix at once: term t = factor_t x Π v[idx[t, :]] x V**power_t, with
+        # v the parameter values and idx padded with a slot holding 1; the others
+        # (series springs, wheel load) are called one by one
+        names: dict[str, int] = {}
+        terms = [(name, i, f) for name, fs in self.coefs.items() for i, f in enumerate(fs)]
+        simple = [t for t in terms if hasattr(t[2], "names")]
+        for _, _, f in simple:
+            for n in f.names:
+                names.setdefault(n, len(names))
+        width = max((len(f.names) for _, _, f in simple), default=1) or 1
+        idx = np.full((len(simple), width), len(names), dtype=int)
+        for r, (_, _, f) in enumerate(simple):
+            idx[r, : len(f.names)] = [names[n] for n in f.names]
+        where = {}  # matrix -> (rows of `simple`, their term indices, generic term indices, generic coefs)
+        for name, fs in self.coefs.items():
+            rows = [r for r, t in enumerate(simple) if t[0] == name]
+            gen = [i for i, f in enumerate(fs) if not hasattr(f, "names")]
+            where[name] = (np.array(rows, dtype=int), np.array([simple[r][1] for r in rows], dtype=int),
+                           np.array(gen, dtype=int), tuple(fs[i] for i in gen))
+        object.__setattr__(self, "_names", tuple(names))
+        object.__setattr__(self, "_simple", (idx, np.array([f.factor for _, _, f in simple]),
+                                             np.array([f.speed_power for _, _, f in simple], dtype=float)))
+        object.__setattr__(self, "_where", where)
 
-    def evaluate(self, values: Mapping[str, np.ndarray], speed_m_s) -> dict[str, np.ndarray]:
+    def _coefficients(self, values: Mapping[str, np.ndarray], speed_m_s) -> dict[str, np.ndarray]:
+        """{matrix: coefficients (n_terms,)} of one design (scalar values): equal to
+        [f(values, speed_m_s) for f in coefs[matrix]]."""
+        v = np.empty(len(self._names) + 1)
+        v[:-1] = [values[n] for n in self._names]
+        v[-1] = 1.0
+        idx, factor, power = self._simple
+        cs = factor * np.prod(v[idx], axis=1) * speed_m_s**power
+        out = {}
+        for name, (rows, at, g_idx, gen) in self._where.items():
+            c = np.empty(at.size + g_idx.size)
+            c[at] = cs[rows]
+            if g_idx.size:
+                c[g_idx] = [f(values, speed_m_s) for f in gen]
+            out[name] = c
+        return out
+
+    def evaluate(
+        self, values: Mapping[str, np.ndarray], speed_m_s, batched: bool | None = None
+    ) -> dict[str, np.ndarray]:
         """The matrices for parameter ``values`` (scalars, or arrays of shape (B,)).
 
         Returns arrays of shape (..., rows, cols), the batch shape being that of
         the broadcast parameter values.  Equal to Σ_e coef_e B_e: the sum runs over
-        the nonzero entries of the bases only.
+        the nonzero entries of the bases only.  ``batched``: whether any value is
+        an array (found from the values when None).
         """
-        coefs = {name: [f(values, speed_m_s) for f in self.coefs[name]] for name in self.bases}
         out = {}
-        if not any(isinstance(v, np.ndarray) and v.ndim for v in values.values()):
-            # one design (the common case): plain float vectors, no broadcasting
-            for name, basis in self.bases.items():
+        if batched is None:
+            batched = any(isinstance(v, np.ndarray) and v.ndim for v in values.values())
+        if not batched:
+            # one design (the common case): the coefficients as vectors, no broadcasting
+            for name, c in self._coefficients(values, speed_m_s).items():
+                basis = self.bases[name]
                 nz, packed = self._packed[name]
                 m = np.zeros(basis.shape[1] * basis.shape[2])
-                m[nz] = np.array(coefs[name], dtype=float) @ packed
+                m[nz] = c @ packed
                 out[name] = m.reshape(basis.shape[1:])
             return out
+        coefs = {name: [f(values, speed_m_s) for f in self.coefs[name]] for name in self.bases}
         # one batch shape for every matrix, even those no batched parameter touches
         batch = np.broadcast_shapes(*(np.shape(c) for cs in coefs.values() for c in cs))
         for name, basis in self.bases.items():
@@ -342,6 +395,9 @@ def _zero(p, speed):
 
 
 def _per_speed(f: Coef) -> Coef:
+    if hasattr(f, "names"):
+        return _product(f.names, f.factor, f.speed_power - 1)
+
     def coef(p, speed):
         return f(p, speed) / speed
 
@@ -351,6 +407,8 @@ def _per_speed(f: Coef) -> Coef:
 def _scaled(f: Coef, s: float) -> Coef:
     if s == 1.0:
         return f
+    if hasattr(f, "names"):
+        return _product(f.names, f.factor * s, f.speed_power)
 
     def coef(p, speed):
         return s * f(p, speed)

@@ -35,7 +35,7 @@ from ._response import is_diagonal, lagged_psd, lagged_response_psd
 from ._static import static_elongations
 from ._validation import ParameterError, check_choice, check_positive
 from .iso2631._boundaries import _F_MAX_HZ, _F_MIN_HZ, _limit_table
-from .iso2631._indices import _sperling_from_ms, _sperling_weights
+from .iso2631._indices import _nmv, _sperling_from_ms, _sperling_weights
 from .track import input_spectral_matrix
 
 __all__ = [
@@ -160,6 +160,8 @@ class _Quadrature:
     comfort: np.ndarray  # (n_freq,): ∫ G df over the band range (zero below it)
     full: np.ndarray  # (n_freq,): ∫ G df over the whole grid
     w2: Mapping[str, np.ndarray]  # name -> |W|^2 on the grid
+    wq: Mapping[str, np.ndarray]  # name -> comfort * |W|^2: ∫ |W|^2 G df over the band range
+    w4: np.ndarray  # (n_freq,): (2 pi f)^4, displacement PSD -> acceleration PSD
 
     def band(self, G):
         """1/3-octave band mean squares (n_band,) of a PSD (n_freq,)."""
@@ -200,7 +202,8 @@ def _quadrature(f_key) -> _Quadrature:
     if f.size <= QUADRATURE_WEIGHTS_MAX_N:
         band_matrix = np.ascontiguousarray(iso2631.band_mean_square(f, np.eye(f.size), bands).T)
     w2 = {w: np.abs(iso2631.weighting(w, f)) ** 2 for w in ("Wk", "Wd", "Wb")}
-    return _Quadrature(f, bands, n_low, band_matrix, comfort, full, w2)
+    wq = {w: comfort * v for w, v in w2.items()}
+    return _Quadrature(f, bands, n_low, band_matrix, comfort, full, w2, wq, (2 * np.pi * f) ** 4)
 
 
 @functools.lru_cache(maxsize=64)
@@ -292,8 +295,17 @@ class RideSpectra:
 def _ride_outputs(model, extra_outputs: tuple[str, ...] = ()) -> tuple[str, ...]:
     """The response channels the metrics need: seat, backrest, head, floor, then every
     working-space spring elongation of ``model`` (and ``extra_outputs``)."""
-    ws = tuple(name for name in model.selectors if name.startswith(tuple(_WORKING_SPACE)))
-    return _ACC_OUTPUTS + ws + tuple(extra_outputs)
+    hit = _WS_CACHE.get(id(model.selectors))
+    if hit is None or hit[0] is not model.selectors:
+        # one selector set per geometry: the entry holds it, so its id is not reused
+        hit = (model.selectors, tuple(n for n in model.selectors if n.startswith(tuple(_WORKING_SPACE))))
+        if len(_WS_CACHE) >= 64:
+            _WS_CACHE.pop(next(iter(_WS_CACHE)))
+        _WS_CACHE[id(model.selectors)] = hit
+    return _ACC_OUTPUTS + hit[1] + tuple(extra_outputs)
+
+
+_WS_CACHE: dict = {}
 
 
 def ride_spectra(
@@ -410,7 +422,8 @@ def _spectra(design, overrides, speed_kmh, track, n_freq, extra_outputs=()) -> _
     Sq = _input_psd(s.track if track is None else track, f_key, V, tuple(model.wheelset_x_m),
                     s.lateral_cross, s.vertical_cross, s.gamma_max)
     He, B, P = lagged_response_psd(model, f, outputs, Sq)
-    ws = tuple(o for o in outputs if o.startswith(tuple(_WORKING_SPACE)))
+    clearance = _layout(outputs).clearance
+    ws = tuple(o for o in outputs if o in clearance)
     return _SpectraBatch(f, outputs, He, B, P, static_elongations(model, ws), ws, V,
                          tuple(Sq.adjustments), dict(model.dof_counts))
 
@@ -517,19 +530,42 @@ class RideMetrics:
         return float(getattr(self, name))
 
 
+@dataclass(frozen=True)
+class _Layout:
+    """Where the metrics find their channels among ``outputs`` (cached per tuple).
+
+    col: {output: column}; stages: {working-space stage: (its element outputs,
+    their columns (n_e,))}; clearance: {element output: its clearance parameter}.
+    """
+
+    col: Mapping[str, int]
+    stages: Mapping[str, tuple[tuple[str, ...], np.ndarray]]
+    clearance: Mapping[str, str]
+
+
+@functools.lru_cache(maxsize=64)
+def _layout(outputs: tuple[str, ...]) -> _Layout:
+    col = {o: i for i, o in enumerate(outputs)}
+    stages = {}
+    for stage in _WORKING_SPACE:
+        names = tuple(o for o in outputs if o.startswith(stage))
+        stages[stage] = (names, np.array([col[o] for o in names], dtype=int))
+    clearance = {o: _WORKING_SPACE[o.rsplit("_", 2)[0]] for names, _ in stages.values() for o in names}
+    return _Layout(col, stages, clearance)
+
+
 def _stop_travel(design: Design, static: Mapping[str, float], outputs) -> dict[str, float]:
     """Compression travel (m) from the static position to the bump stop of every
     working-space element: d, less the static deflection when the clearance is
     read from the free length (paper Table 3).  Raises ParameterError when a stop
     is already engaged at rest."""
-    names = [o for o in outputs if o.startswith(tuple(_WORKING_SPACE))]
+    clearance_of = _layout(tuple(outputs)).clearance
     p = {c: design.parameters[c].value for c in _WORKING_SPACE.values()}
     if design.settings.bump_stop_reference == "equilibrium":
-        return {o: p[_WORKING_SPACE[o.rsplit("_", 2)[0]]] for o in names}
+        return {o: p[c] for o, c in clearance_of.items()}
     out = {}
-    for o in names:
+    for o, clearance in clearance_of.items():
         e0 = static[o]
-        clearance = _WORKING_SPACE[o.rsplit("_", 2)[0]]
         c = p[clearance] + min(e0, 0.0)  # compression (e0 < 0) uses part of the clearance
         if c <= 0:
             raise ParameterError(
@@ -540,11 +576,28 @@ def _stop_travel(design: Design, static: Mapping[str, float], outputs) -> dict[s
     return out
 
 
+def _within(f: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Indices of f within [lo, hi], cached for the (read-only, cached) grid arrays."""
+    key = (id(f), f.size, lo, hi)
+    hit = _WITHIN_CACHE.get(key)
+    if hit is not None and hit[0] is f:
+        return hit[1]
+    sel = np.flatnonzero((f >= lo) & (f <= hi))
+    if not f.flags.writeable:  # a cached grid: its values cannot change under the key
+        if len(_WITHIN_CACHE) >= 32:
+            _WITHIN_CACHE.pop(next(iter(_WITHIN_CACHE)))
+        _WITHIN_CACHE[key] = (f, sel)
+    return sel
+
+
+_WITHIN_CACHE: dict = {}
+
+
 def _peaks(f: np.ndarray, mag: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
     """Peaks (f_hz (B,), value (B,)) of mag (B, n_freq) within [lo, hi], each refined
     by a parabola through the three samples around the maximum in ln f (the grid is
     log-spaced there); a maximum at the edge of the range is taken as sampled."""
-    sel = np.flatnonzero((f >= lo) & (f <= hi))
+    sel = _within(f, lo, hi)
     i = sel[np.argmax(mag[:, sel], axis=1)]  # (B,)
     rows = np.arange(mag.shape[0])
     inner = (i > sel[0]) & (i < sel[-1])
@@ -610,6 +663,7 @@ class _MetricArrays:
     exposure_z: object  # an ExposureAssessment giving the layout: exposure times, nominal f
     outside_z: np.ndarray  # (B, n_exposure, n_band) bool
     outside_y: np.ndarray
+    longest_exposure_h: np.ndarray  # (B,) the longest exposure inside both boundaries
     vsth: np.ndarray
     vbth: np.ndarray
     vsth_peak: tuple[np.ndarray, np.ndarray]
@@ -632,12 +686,14 @@ def _metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary) ->
     """
     Q = _quadrature(f_key)
     f = Q.f
-    w4 = (2 * np.pi * f) ** 4
-    col = {o: i for i, o in enumerate(outputs)}
+    lay = _layout(tuple(outputs))
+    col = lay.col
+    # acceleration PSDs (B, n_freq) of seat and floor: (2 pi f)^4 times displacement
+    w4 = Q.w4
     Gz, Gy = w4 * P[:, :, col["seat_z"]], w4 * P[:, :, col["seat_y"]]
     Gfz, Gfy = w4 * P[:, :, col["floor_z"]], w4 * P[:, :, col["floor_y"]]
-    a_wz = np.sqrt(Gz @ (Q.comfort * Q.w2["Wk"]))
-    a_wy = np.sqrt(Gy @ (Q.comfort * Q.w2["Wd"]))
+    a_wz = np.sqrt(Gz @ Q.wq["Wk"])
+    a_wy = np.sqrt(Gy @ Q.wq["Wd"])
     if Q.band_matrix is not None:
         bz2, by2 = Gz @ Q.band_matrix.T, Gy @ Q.band_matrix.T
     else:
@@ -651,36 +707,45 @@ def _metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary) ->
     assessed = (ex.nominal_hz >= _F_MIN_HZ) & (ex.nominal_hz <= _F_MAX_HZ)  # the 1985 boundaries' range
     outside_z = assessed & (wz_b[:, None, :] / limz > 1.0)
     outside_y = assessed & (wy_b[:, None, :] / limy > 1.0)
+    # the longest exposure time inside the boundary in every band, 0 h if none, per axis
+    times = np.asarray(ex.exposures_h, dtype=float)
+    longest = np.minimum(np.where(outside_z.any(axis=-1), 0.0, times).max(axis=-1, initial=0.0),
+                         np.where(outside_y.any(axis=-1), 0.0, times).max(axis=-1, initial=0.0))
 
-    d = np.diagonal(B_e, axis1=-2, axis2=-1)
-    diagonal = is_diagonal(B_e)  # as lagged_response returns it
+    # cross-spectra on the frequency-last view (B, n_out, k, n_freq) of He: each
+    # product runs along contiguous frequencies (lagged_response returns He so)
+    Hl = np.moveaxis(He, -3, -1)
+    if is_diagonal(B_e):  # as lagged_response returns it: B_e = diag(d)
+        dT = np.ascontiguousarray(np.diagonal(B_e, axis1=-2, axis2=-1).T)  # (k, n_freq)
 
-    def cross(a, b):
-        ha, hb = He[:, :, col[a]], np.conj(He[:, :, col[b]])
-        if diagonal:
-            return np.sum(ha * hb * d, axis=-1)
-        return np.einsum("bfk,fkl,bfl->bf", ha, B_e, hb)
+        def cross(a, b):
+            return np.sum(Hl[:, col[a]] * np.conj(Hl[:, col[b]]) * dT, axis=-2)
+    else:
+
+        def cross(a, b):
+            return np.einsum("bkf,fkl,blf->bf", Hl[:, col[a]], B_e, np.conj(Hl[:, col[b]]))
 
     vsth = cross("head_z", "seat_z") / P[:, :, col["seat_z"]]
     vbth = cross("head_z", "backrest_z") / P[:, :, col["backrest_z"]]
     t_lo, t_hi = TRANSMISSIBILITY_RANGE_HZ
-    a_wb = np.sqrt(Gfz @ (Q.comfort * Q.w2["Wb"]))
-    a_wd_y = np.sqrt(Gfy @ (Q.comfort * Q.w2["Wd"]))
-    sigma = {}
-    for stage in _WORKING_SPACE:
-        cols = [col[o] for o in outputs if o.startswith(stage)]
-        sigma[stage] = np.sqrt(np.einsum("f,bfe->be", Q.full, P[:, :, cols]))
+    nb = vsth.shape[0]
+    pk_f, pk_v = _peaks(f, np.abs(np.concatenate([vsth, vbth])), t_lo, t_hi)  # both curves at once
+    a_wb = np.sqrt(Gfz @ Q.wq["Wb"])
+    a_wd_y = np.sqrt(Gfy @ Q.wq["Wd"])
+    var = Q.full @ P  # (B, n_out) displacement variances, m^2
+    sigma = {stage: np.sqrt(var[:, cols]) for stage, (_, cols) in lay.stages.items()}
     return _MetricArrays(
         a_wz=a_wz, a_wy=a_wy, a_v=a_v,
         a_wz_bands=np.sqrt(np.sum(wz_b**2, axis=-1)), a_wy_bands=np.sqrt(np.sum(wy_b**2, axis=-1)),
         band_rms_z=bz, band_rms_y=by, weighted_z=wz_b, weighted_y=wy_b,
-        exposure_z=ex, outside_z=outside_z, outside_y=outside_y,
+        exposure_z=ex, outside_z=outside_z, outside_y=outside_y, longest_exposure_h=longest,
         vsth=vsth, vbth=vbth,
-        vsth_peak=_peaks(f, np.abs(vsth), t_lo, t_hi), vbth_peak=_peaks(f, np.abs(vbth), t_lo, t_hi),
+        vsth_peak=(pk_f[:nb], pk_v[:nb]), vbth_peak=(pk_f[nb:], pk_v[nb:]),
         rms_seat_z=np.sqrt(Gz @ Q.comfort), rms_seat_y=np.sqrt(Gy @ Q.comfort),
         sperling_z=_sperling_from_ms(Gfz @ _sperling_weights_cached(f_key, "z")),
         sperling_y=_sperling_from_ms(Gfy @ _sperling_weights_cached(f_key, "y")),
-        n_mv=np.asarray(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb), dtype=float).reshape(-1),
+        # EN 12299 N_MV without the longitudinal axis (a_wd_x = 0), as iso2631.mean_comfort_nmv
+        n_mv=_nmv(0.0, a_wd_y, a_wb),
         sigma=sigma,
     )
 
@@ -693,15 +758,13 @@ def _row_metrics(design, k: int, arr: _MetricArrays, outputs, static, speed_kmh,
     times, nominal = ex.exposures_h, ex.nominal_hz
 
     def _ex(outside):
-        return {f"{t:g}h": [float(x) for x in nominal[row]] for t, row in zip(times, outside)}
-
-    def _longest(outside):
-        return max((t for t, row in zip(times, outside) if not row.any()), default=0.0)
+        return {f"{t:g}h": nominal[row].tolist() for t, row in zip(times, outside)}
 
     ws, notes = {}, []
     travel = _stop_travel(design, static, outputs)
+    stages = _layout(tuple(outputs)).stages
     for stage, clearance in _WORKING_SPACE.items():
-        names = [o for o in outputs if o.startswith(stage)]
+        names = stages[stage][0]
         sig = arr.sigma[stage][k]
         c = np.array([travel[o] for o in names])
         j = int(np.argmax(3 * sig / c))
@@ -730,7 +793,7 @@ def _row_metrics(design, k: int, arr: _MetricArrays, outputs, static, speed_kmh,
         axis_factors=dict(iso2631.AXIS_FACTORS[factor_set]),
         axis_factor_set=factor_set,
         comfort=iso2631.comfort_label(a_v),
-        longest_exposure_h=float(min(_longest(arr.outside_z[k]), _longest(arr.outside_y[k]))),
+        longest_exposure_h=float(arr.longest_exposure_h[k]),
         exposure_boundary=exposure_boundary,
         exposure_z_hz=_ex(arr.outside_z[k]),
         exposure_y_hz=_ex(arr.outside_y[k]),

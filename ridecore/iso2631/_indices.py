@@ -170,7 +170,12 @@ def mean_comfort_nmv(a_wd_x, a_wd_y, a_wb_z):
             )
         parts.append(a)
     x, y, z = np.broadcast_arrays(*parts)
-    return (6.0 * np.sqrt(x * x + y * y + z * z))[()]
+    return _nmv(x, y, z)[()]
+
+
+def _nmv(x, y, z):
+    """N_MV = 6 (x^2 + y^2 + z^2)^(1/2) of validated arrays (mean_comfort_nmv)."""
+    return 6.0 * np.sqrt(x * x + y * y + z * z)
 
 
 def nmv_label(n_mv: float) -> str:
