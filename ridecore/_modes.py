@@ -6,7 +6,8 @@ zeta = -Re(lam)/|lam| (Meirovitch, Fundamentals of Vibrations (2001), 7.14).
 Each mode is labelled by the DoF that holds most of its modal kinetic energy
 (|phi_j|^2 M_jj).  The hunting critical speed is the lowest speed at which an
 eigenvalue crosses into the right half plane (Wickens 2003, ch. 5), found by a
-speed sweep and bisection.
+speed sweep and bisection on the eigenvalues of the decoupled blocks (no
+eigenvectors but at the end).
 """
 
 from __future__ import annotations
@@ -114,19 +115,43 @@ class HuntingResult:
         return asdict(self)
 
 
-def _max_real(design, speed_kmh: float) -> tuple[float, complex, str]:
+def _block_eigenvalues(m) -> list[tuple[np.ndarray, np.ndarray]]:
+    """[(DoF indices, eigenvalues of the block's state matrix)] for every block of
+    the coupling graph of M, C, K: their union is the spectrum of the whole state
+    matrix (a block-diagonal matrix up to a permutation), at the cost of a few
+    small eigenvalue problems without eigenvectors instead of one large one."""
+    labels = m.coupling_labels
+    out = []
+    for c in range(int(labels.max()) + 1):
+        idx = np.flatnonzero(labels == c)
+        sub = np.ix_(idx, idx)
+        out.append((idx, np.linalg.eigvals(state_matrix(m.M[sub], m.C[sub], m.K[sub]))))
+    return out
+
+
+def _max_real(design, speed_kmh: float, *, mode: bool = False) -> tuple[float, complex, str | None]:
+    """(stability margin 1/s, the eigenvalue of largest real part, its dominant DoF
+    if ``mode`` else None) at speed_kmh; margin > 0 is unstable (check_stability's
+    tolerance)."""
     from ._model import build_model
 
     m = build_model(design, speed_kmh)
-    A = state_matrix(m.M, m.C, m.K)
-    lam, V = np.linalg.eig(A)
-    scale = np.abs(lam).max()
+    blocks = _block_eigenvalues(m)
+    scale = max(float(np.abs(lam).max()) for _, lam in blocks)
+    b = max(range(len(blocks)), key=lambda i: blocks[i][1].real.max())
+    idx, lam_b = blocks[b]
+    k = int(np.argmax(lam_b.real))
     # growth rate relative to the tolerance used by the stability check
-    k = int(np.argmax(lam.real))
-    margin = lam.real[k] - max(UNSTABLE_REL * scale, 1e-9)
-    n = m.n_dof
-    j = int(np.argmax(np.abs(V[:n, k]) ** 2 * np.diag(m.M)))
-    return float(margin), lam[k], m.dofs[j]
+    margin = lam_b.real[k] - max(UNSTABLE_REL * scale, 1e-9)
+    if not mode:
+        return float(margin), lam_b[k], None
+    # the mode's dominant DoF: kinetic-energy share of its eigenvector, within its block
+    sub = np.ix_(idx, idx)
+    lam_v, V = np.linalg.eig(state_matrix(m.M[sub], m.C[sub], m.K[sub]))
+    kv = int(np.argmin(np.abs(lam_v - lam_b[k])))
+    n = idx.size
+    j = int(np.argmax(np.abs(V[:n, kv]) ** 2 * np.diag(m.M)[idx]))
+    return float(margin), lam_b[k], m.dofs[idx[j]]
 
 
 def hunting_speed(
@@ -145,9 +170,10 @@ def hunting_speed(
     speeds = np.arange(v_min_kmh, v_max_kmh + step_kmh / 2, step_kmh)
     lo = None
     for v in speeds:
-        margin, lam, dof = _max_real(design, float(v))
+        margin, lam, _ = _max_real(design, float(v))
         if margin > 0:
             if lo is None:
+                _, lam, dof = _max_real(design, float(v), mode=True)
                 return HuntingResult(float(v), abs(lam.imag) / (2 * np.pi), dof, v_max_kmh)
             hi = float(v)
             break
@@ -160,5 +186,5 @@ def hunting_speed(
             hi = mid
         else:
             lo = mid
-    _, lam, dof = _max_real(design, hi)
+    _, lam, dof = _max_real(design, hi, mode=True)
     return HuntingResult(round(hi, 2), float(abs(lam.imag) / (2 * np.pi)), dof, v_max_kmh)

@@ -112,3 +112,18 @@ def test_hunting_speed_trends(paper, v_crit, param, low, high):
     v_high = hunting_speed(paper.with_overrides({param: high}), v_min_kmh=100.0).speed_kmh
     tol = 2 * 0.5  # two bisection tolerances (tol_kmh = 0.5): differences beyond are real
     assert v_low + tol < v_crit.speed_kmh < v_high - tol
+
+
+def test_block_eigenvalues_are_the_spectrum_of_the_whole_state_matrix(paper):
+    """The hunting search reads the eigenvalues block by block: their union equals
+    the eigenvalues of the whole 108 x 108 state matrix (1e-9 of the largest |lam|:
+    eigenvalues of a non-symmetric matrix carry ~cond * eps of round-off)."""
+    from ridecore._modes import _block_eigenvalues
+
+    m = build_model(paper, 250.0)
+    parts = np.concatenate([lam for _, lam in _block_eigenvalues(m)])
+    whole = np.linalg.eigvals(state_matrix(m.M, m.C, m.K))
+    assert parts.size == whole.size
+    key = lambda z: np.lexsort((np.round(z.imag, 6), np.round(z.real, 6)))  # noqa: E731
+    a, b = parts[key(parts)], whole[key(whole)]
+    assert np.abs(a - b).max() <= 1e-9 * np.abs(whole).max()
