@@ -248,3 +248,20 @@ def test_peak_refinement_is_exact_for_a_parabola_in_log_f(f0):
     f_e, v_e = _peaks(f, np.stack([f, f]), 1.0, 20.0)
     sel = f[(f >= 1.0) & (f <= 20.0)]
     assert np.all(f_e == sel[-1]) and np.all(v_e == sel[-1])
+
+
+@pytest.mark.parametrize("k_scale", [1.0, 4.0])
+def test_longest_exposure_is_read_from_the_exposure_lists(paper, k_scale):
+    """longest_exposure_h (vectorised over the batch) equals its definition: the
+    longest exposure time whose boundary no band exceeds, the shorter of the two
+    axes, 0 h if none; under the reduced-comfort boundary some bands do exceed."""
+    d = paper.with_overrides({"k_56_z": paper["k_56_z"] * k_scale}) if k_scale != 1.0 else paper
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", WorkingSpaceWarning)
+        m = ridecore.evaluate(d, speed_kmh=250.0, exposure_boundary="reduced-comfort")
+
+    def longest(lists):
+        return max((float(t[:-1]) for t, bands in lists.items() if not bands), default=0.0)
+
+    assert any(m.exposure_z_hz.values()) or any(m.exposure_y_hz.values())
+    assert m.longest_exposure_h == min(longest(m.exposure_z_hz), longest(m.exposure_y_hz))

@@ -192,3 +192,58 @@ def test_ill_conditioned_blocks_fall_back_to_the_direct_solve(paper, paper_model
     assert not np.array_equal(modal, direct)  # the other route was taken
     err = np.abs(modal - direct).max(axis=(0, 2)) / np.abs(direct).max(axis=(0, 2))
     assert err.max() <= REL_MODAL
+
+
+def test_block_plan_follows_the_coupling_pattern_of_the_values(paper, paper_model):
+    """The cached block plan is keyed by the coupling and reach pattern read from
+    the values: a model with the same selectors whose K couples the vertical and
+    lateral blocks gets one merged block, and its response still equals its own
+    direct solve (so no plan of the paper's structure was reused for it)."""
+    import dataclasses
+
+    from ridecore._response import _columns, _plan
+
+    Sq = _inputs(paper, paper_model)
+    S = paper_model.output_rows(OUTPUTS)
+    cols = _columns(paper_model, lag_factors(Sq)[2])
+    V = INPUT_DIRECTIONS
+
+    def blocks(model):
+        Bk = model.Kq[:, cols].reshape(-1, 4, 4) @ V
+        Bc = model.Cq[:, cols].reshape(-1, 4, 4) @ V
+        return _plan(model, S, Bk, Bc)
+
+    paper_blocks = blocks(paper_model)
+    ref = coupling_blocks(paper_model.M, paper_model.C, paper_model.K,
+                          np.concatenate([paper_model.Kq, paper_model.Cq], -1), S)
+    assert [b.idx.tolist() for b in paper_blocks] == [r.tolist() for r in ref]
+    i, j = paper_model.dofs.index("carbody.z"), paper_model.dofs.index("carbody.y")
+    K = paper_model.K.copy()
+    K[i, j] = K[j, i] = 1e-3 * np.sqrt(K[i, i] * K[j, j])  # a weak bounce-sway coupling
+    coupled = dataclasses.replace(paper_model, K=K)
+    assert len(paper_blocks) == 2 and len(blocks(coupled)) == 1
+    H, _ = rail_response(coupled, Sq.f_hz, OUTPUTS, Sq)
+    direct = _direct_lagged(coupled, Sq, OUTPUTS)
+    err = np.abs(H - direct).max(axis=(0, 2)) / np.abs(direct).max(axis=(0, 2))
+    assert err.max() <= REL_MODAL
+
+
+def test_output_rows_are_cached_read_only_and_equal_the_selectors(paper_model):
+    S = paper_model.output_rows(OUTPUTS)
+    assert S is paper_model.output_rows(list(OUTPUTS))  # one cached array per selector set
+    assert not S.flags.writeable
+    np.testing.assert_array_equal(S, np.stack([paper_model.selectors[o] for o in OUTPUTS]))
+
+
+def test_vector_coefficients_equal_the_coefficient_functions(paper):
+    """The product coefficients evaluated as one vector equal each term's own
+    function, the speed-dependent creep terms included (to 4 ulp: the product is
+    taken in another order)."""
+    values = dict(paper.values())
+    geometry = tuple((k, float(values[k])) for k in GEOMETRY_PARAMETERS)
+    pm = _parametric(geometry, "paper")[0]
+    for V in (10.0, 100 / 3.6, 80.0):
+        got = pm._coefficients(values, V)
+        for name, fs in pm.coefs.items():
+            want = np.array([f(values, V) for f in fs], dtype=float)
+            np.testing.assert_allclose(got[name], want, rtol=4 * np.finfo(float).eps, atol=0)
