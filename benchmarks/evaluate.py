@@ -10,7 +10,8 @@ Measures (all ratios against baselines run in this same process):
 3. throughput through the batch engine (``evaluate_batch``) with 1 and 2 workers;
 4. a_v error against a 20 000-point reference as a function of the grid size;
 5. scaling of time and memory with the number of frequencies, of DoF (track elements)
-   and of designs -> ``--plot PATH`` writes one PNG.
+   and of designs -> ``--plot PATH`` writes one PNG;
+6. the hunting search of one candidate against the whole-matrix eigen-decomposition.
 
 Run:  python benchmarks/evaluate.py [--quick] [--plot docs/performance_scaling.png]
 Figures go in docs/PERFORMANCE.md (with the machine).
@@ -59,6 +60,19 @@ def eig_only(design):
             np.linalg.eig(A)
 
     return run
+
+
+def _max_real_whole(design, speed_kmh, *, mode=False):
+    """The hunting search's stability margin the direct way (the baseline): the
+    whole 108 x 108 state matrix, eigenvalues and eigenvectors at every speed."""
+    from ridecore._frf import UNSTABLE_REL
+
+    m = ridecore.build_model(design, speed_kmh)
+    lam, V = np.linalg.eig(state_matrix(m.M, m.C, m.K))
+    k = int(np.argmax(lam.real))
+    margin = lam.real[k] - max(UNSTABLE_REL * np.abs(lam).max(), 1e-9)
+    j = int(np.argmax(np.abs(V[: m.n_dof, k]) ** 2 * np.diag(m.M)))
+    return float(margin), lam[k], m.dofs[j]
 
 
 def control_pipeline(design, n_freq):
@@ -179,6 +193,24 @@ def main(argv=None):
         r = evaluate_batch(d, ["k_56_z"], Xb, ["a_v"], backend="sequential", progress=False)
         sc_b.append((B, r.elapsed_s))
         print(f"   {B:4d} designs (sequential): {r.elapsed_s:6.2f} s ({r.elapsed_s / B * 1e3:.2f} ms each)")
+
+    print("\n6. hunting search (optimisers run one per candidate)")
+    from ridecore import _modes
+
+    v = ridecore.hunting_speed(d)
+    window = dict(v_min_kmh=v.speed_kmh - 30.0, v_max_kmh=v.speed_kmh + 30.0, step_kmh=30.0, tol_kmh=0.5)
+    fast = _median_time(lambda: ridecore.hunting_speed(d, **window), max(3, reps // 4))
+    block_max_real = _modes._max_real
+    _modes._max_real = _max_real_whole
+    try:
+        whole = _median_time(lambda: ridecore.hunting_speed(d, **window), max(3, reps // 4))
+        same = ridecore.hunting_speed(d, **window)
+    finally:
+        _modes._max_real = block_max_real
+    mine = ridecore.hunting_speed(d, **window)
+    print(f"   blocks, eigenvalues only   {fast * 1e3:8.2f} ms   ({mine.speed_kmh} km/h, {mine.mode})")
+    print(f"   whole state matrix + eigvecs {whole * 1e3:6.2f} ms   ({same.speed_kmh} km/h, {same.mode}); "
+          f"ratio {whole / fast:.1f}")
 
     if args.plot:
         import matplotlib
