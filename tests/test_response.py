@@ -247,3 +247,22 @@ def test_vector_coefficients_equal_the_coefficient_functions(paper):
         for name, fs in pm.coefs.items():
             want = np.array([f(values, V) for f in fs], dtype=float)
             np.testing.assert_allclose(got[name], want, rtol=4 * np.finfo(float).eps, atol=0)
+
+
+def test_paper_blocks_are_reached_by_the_expected_directions(paper, paper_model):
+    """On the centre-line paper design the vertical-pitch block is reached by the
+    vertical sum (bounce, pitch) and the lateral difference (gauge), the lateral
+    block by the vertical difference (cross level) and the lateral sum (alignment)."""
+    from ridecore._response import _columns, _plan
+
+    Sq = _inputs(paper, paper_model)
+    cols = _columns(paper_model, lag_factors(Sq)[2])
+    Bk = paper_model.Kq[:, cols].reshape(-1, 4, 4) @ INPUT_DIRECTIONS
+    Bc = paper_model.Cq[:, cols].reshape(-1, 4, 4) @ INPUT_DIRECTIONS
+    blocks = _plan(paper_model, paper_model.output_rows(OUTPUTS), Bk, Bc)
+    assert len(blocks) == 2
+    by_dof = {}
+    for b in blocks:
+        for i in b.idx:
+            by_dof[paper_model.dofs[i]] = b.dirs.tolist()
+    assert by_dof["carbody.z"] == [0, 3] and by_dof["carbody.y"] == [1, 2]
