@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from . import iso2631
+from ._cache import BoundedCache
 from ._design import Design, load_design
 from ._frf import frf
 from ._model import build_human_model, build_model, kmh_to_m_s
@@ -295,17 +296,14 @@ class RideSpectra:
 def _ride_outputs(model, extra_outputs: tuple[str, ...] = ()) -> tuple[str, ...]:
     """The response channels the metrics need: seat, backrest, head, floor, then every
     working-space spring elongation of ``model`` (and ``extra_outputs``)."""
-    hit = _WS_CACHE.get(id(model.selectors))
-    if hit is None or hit[0] is not model.selectors:
-        # one selector set per geometry: the entry holds it, so its id is not reused
-        hit = (model.selectors, tuple(n for n in model.selectors if n.startswith(tuple(_WORKING_SPACE))))
-        if len(_WS_CACHE) >= 64:
-            _WS_CACHE.pop(next(iter(_WS_CACHE)))
-        _WS_CACHE[id(model.selectors)] = hit
-    return _ACC_OUTPUTS + hit[1] + tuple(extra_outputs)
+    ws = _WS_CACHE.get(id(model.selectors), model.selectors)  # one selector set per geometry
+    if ws is None:
+        ws = tuple(n for n in model.selectors if n.startswith(tuple(_WORKING_SPACE)))
+        _WS_CACHE.put(id(model.selectors), ws, model.selectors)
+    return _ACC_OUTPUTS + ws + tuple(extra_outputs)
 
 
-_WS_CACHE: dict = {}
+_WS_CACHE = BoundedCache(64)
 
 
 def ride_spectra(
@@ -579,18 +577,15 @@ def _stop_travel(design: Design, static: Mapping[str, float], outputs) -> dict[s
 def _within(f: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """Indices of f within [lo, hi], cached for the (read-only, cached) grid arrays."""
     key = (id(f), f.size, lo, hi)
-    hit = _WITHIN_CACHE.get(key)
-    if hit is not None and hit[0] is f:
-        return hit[1]
-    sel = np.flatnonzero((f >= lo) & (f <= hi))
-    if not f.flags.writeable:  # a cached grid: its values cannot change under the key
-        if len(_WITHIN_CACHE) >= 32:
-            _WITHIN_CACHE.pop(next(iter(_WITHIN_CACHE)))
-        _WITHIN_CACHE[key] = (f, sel)
+    sel = _WITHIN_CACHE.get(key, f)
+    if sel is None:
+        sel = np.flatnonzero((f >= lo) & (f <= hi))
+        if not f.flags.writeable:  # a cached grid: its values cannot change under the key
+            _WITHIN_CACHE.put(key, sel, f)
     return sel
 
 
-_WITHIN_CACHE: dict = {}
+_WITHIN_CACHE = BoundedCache(32)
 
 
 def _peaks(f: np.ndarray, mag: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:

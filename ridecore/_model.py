@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._assembly import Assembly, Body, Ground, ParametricMatrices, par
+from ._cache import BoundedCache
 from ._design import Design
 from ._validation import ParameterError, check_choice, check_positive
 
@@ -58,7 +59,7 @@ def kmh_to_m_s(speed_kmh: float) -> float:
 
 
 #: output rows of recent (selectors, outputs): see Model.output_rows
-_ROWS_CACHE: dict = {}
+_ROWS_CACHE = BoundedCache(64)
 
 
 @dataclass(frozen=True)
@@ -115,9 +116,9 @@ class Model:
         named = all(isinstance(o, str) for o in outputs)
         if named:
             key = (id(self.selectors), tuple(outputs))
-            hit = _ROWS_CACHE.get(key)
-            if hit is not None and hit[0] is self.selectors:
-                return hit[1]
+            hit = _ROWS_CACHE.get(key, self.selectors)
+            if hit is not None:
+                return hit
         rows = []
         for o in outputs:
             if isinstance(o, str):
@@ -131,10 +132,7 @@ class Model:
         S = np.stack(rows) if rows else np.zeros((0, self.n_dof))
         if named:
             S.flags.writeable = False
-            if len(_ROWS_CACHE) >= 64:
-                _ROWS_CACHE.pop(next(iter(_ROWS_CACHE)))
-            # the entry holds the selectors, so their id cannot be reused while cached
-            _ROWS_CACHE[key] = (self.selectors, S)
+            _ROWS_CACHE.put(key, S, self.selectors)
         return S
 
     def carbody_point(self, x: float, y: float, z: float, axis: str) -> np.ndarray:

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._cache import BoundedCache
 from ._frf import _direct, coupling_blocks, modal_factors
 
 __all__ = [
@@ -62,9 +63,8 @@ def _per_wheelset(R: np.ndarray, n_w: int, r: int = 4) -> np.ndarray:
 
 
 #: lag factors (and direction spectra) of the latest input spectral matrices, keyed
-#: by identity: a study reuses one cached InputPSD for thousands of designs; the
-#: entry holds the object, so its id cannot be reused while cached
-_LAG_CACHE: dict[int, tuple] = {}
+#: by identity: a study reuses one cached InputPSD for thousands of designs
+_LAG_CACHE = BoundedCache(16)
 
 
 def _cached_factors(inputs) -> tuple:
@@ -73,19 +73,16 @@ def _cached_factors(inputs) -> tuple:
     P2 (2 n_w, n_freq) = [p^T; i w p^T] stacks the lag factors with their
     derivative factors, so that sum_w p_w (Rk + i w Rc)_w is one product
     [Rk_w | Rc_w] @ P2 (_block_products)."""
-    hit = _LAG_CACHE.get(id(inputs))
-    if hit is not None and hit[0] is inputs:
-        return hit[1]
+    hit = _LAG_CACHE.get(id(inputs), inputs)
+    if hit is not None:
+        return hit
     p, B, names = _lag_factors(inputs)
     pT = p.T
     P2 = np.ascontiguousarray(np.concatenate([pT, (2j * np.pi * inputs.f_hz) * pT]))
     out = (p, B, names, input_spectra(B), P2)
     for a in out[:2] + out[3:]:
         a.flags.writeable = False
-    if len(_LAG_CACHE) >= 16:
-        _LAG_CACHE.pop(next(iter(_LAG_CACHE)))
-    _LAG_CACHE[id(inputs)] = (inputs, out)
-    return out
+    return _LAG_CACHE.put(id(inputs), out, inputs)
 
 
 def lag_factors(inputs) -> tuple[np.ndarray, np.ndarray, list[list[str]]]:
@@ -223,17 +220,9 @@ class _Block:
 
 
 #: block plans and input columns of recent model structures, keyed by the
-#: structure (see _plan, _columns); a plan entry holds the output rows it was
-#: built from, so their id cannot be reused while cached
-_PLAN_CACHE: dict = {}
-_PLAN_CACHE_SIZE = 32
-
-
-def _remember(key, value):
-    if len(_PLAN_CACHE) >= _PLAN_CACHE_SIZE:
-        _PLAN_CACHE.pop(next(iter(_PLAN_CACHE)))
-    _PLAN_CACHE[key] = value
-    return value
+#: structure (see _plan, _columns); a plan is held with the output rows it was
+#: built from
+_PLAN_CACHE = BoundedCache(32)
 
 
 def _columns(model, per_w) -> np.ndarray:
@@ -244,7 +233,7 @@ def _columns(model, per_w) -> np.ndarray:
     if cols is None:
         cols = np.array([model.inputs.index(n) for names in per_w for n in names])
         cols.flags.writeable = False
-        _remember(key, cols)
+        _PLAN_CACHE.put(key, cols)
     return cols
 
 
@@ -263,9 +252,9 @@ def _plan(model, S: np.ndarray, Bk: np.ndarray, Bc: np.ndarray) -> tuple[_Block,
     np.maximum.at(per_label, labels, size)
     reach = per_label > INPUT_REACH_RTOL * per_label.max(axis=1, keepdims=True)
     key = ("plan", id(S), labels.tobytes(), reach.tobytes())
-    hit = _PLAN_CACHE.get(key)
-    if hit is not None and hit[0] is S:
-        return hit[1]
+    hit = _PLAN_CACHE.get(key, S)
+    if hit is not None:
+        return hit
     n_out, n_w = S.shape[0], Bk.shape[-2]
     blocks = []
     for idx in coupling_blocks(model.M, model.C, model.K, size, S, labels=labels):
@@ -274,7 +263,7 @@ def _plan(model, S: np.ndarray, Bk: np.ndarray, Bc: np.ndarray) -> tuple[_Block,
         every = dirs.size == 4 and rows.size == n_out
         blocks.append(_Block(idx, np.ix_(idx, idx), dirs, np.ix_(idx, np.arange(n_w), dirs), rows,
                              S[np.ix_(rows, idx)], None if every else np.ix_(rows, dirs)))
-    return _remember(key, (S, tuple(blocks)))[1]
+    return _PLAN_CACHE.put(key, tuple(blocks), S)
 
 
 def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
