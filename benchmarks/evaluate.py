@@ -75,6 +75,78 @@ def _max_real_whole(design, speed_kmh, *, mode=False):
     return float(margin), lam[k], m.dofs[j]
 
 
+SEAT_BODIES = ("seat", "backrest", "head", "torso", "viscera", "pelvis", "thigh")
+SEAT_SPRINGS = ("k_23_z", "c_23_z", "k_23_y", "c_23_y", "k_13_z", "c_13_z")
+
+
+def with_passengers(design, n_extra):
+    """The paper model with ``n_extra`` further seat-and-passenger subsystems (seat,
+    backrest and the 5-segment human, 13 DoF each) on cushions at the paper seat's
+    carbody point: a benchmark-only model for the DoF-scaling axis "more passengers"
+    (ridecore models one seat).  Built at the matrix level: each copy repeats the
+    seat/human rows and columns and their coupling to the carbody, and adds the
+    cushion and backrest springs' share of the carbody entries once more (that share
+    is K - K with those springs removed, both from the same parametric basis)."""
+    import dataclasses
+
+    from ridecore._model import GEOMETRY_PARAMETERS, _parametric
+
+    m = ridecore.build_model(design)
+    values = dict(design.values())
+    pm = _parametric(tuple((k, float(values[k])) for k in GEOMETRY_PARAMETERS), design.settings.track_elements)[0]
+    bare = pm.evaluate({**values, **dict.fromkeys(SEAT_SPRINGS, 0.0)}, m.speed_m_s, batched=False)
+    Q = np.array([i for i, d in enumerate(m.dofs) if d.split(".")[0] in SEAT_BODIES])
+    R = np.setdiff1d(np.arange(m.n_dof), Q)
+    n, q = m.n_dof, Q.size
+    N = n + n_extra * q
+
+    def grow(X, X_bare):
+        out = np.zeros((N, N))
+        out[:n, :n] = X
+        share = (X - X_bare)[np.ix_(R, R)]  # the seat springs' carbody entries
+        for k in range(n_extra):
+            Qk = n + k * q + np.arange(q)
+            out[np.ix_(Qk, Qk)] = X[np.ix_(Q, Q)]
+            out[np.ix_(R, Qk)] = X[np.ix_(R, Q)]
+            out[np.ix_(Qk, R)] = X[np.ix_(Q, R)]
+            out[np.ix_(R, R)] += share
+        return out
+
+    pad = np.zeros((n_extra * q, m.Kq.shape[1]))
+    sel = {k: np.concatenate([v, np.zeros(n_extra * q)]) for k, v in m.selectors.items()}
+    dofs = m.dofs + tuple(f"p{k + 2}_{m.dofs[i]}" for k in range(n_extra) for i in Q)
+    for j in range(n, N):
+        sel[dofs[j]] = np.eye(1, N, j)[0]
+    return dataclasses.replace(m, M=grow(m.M, m.M), C=grow(m.C, bare["C"]), K=grow(m.K, bare["K"]),
+                               Kq=np.vstack([m.Kq, pad]), Cq=np.vstack([m.Cq, pad]), dofs=dofs, selectors=sel)
+
+
+def passenger_scaling(design, reps):
+    """(n_dof, spectra ms, eig ms) of the lagged response (every output the metrics
+    need) for 0, 1, 3, 7 further passengers."""
+    from ridecore._response import lagged_response_psd
+
+    s = design.settings
+    f_key = (s.f_min_hz, s.f_max_hz, E.DEFAULT_N_FREQ)
+    f = frequency_grid(*f_key)
+    cases = []
+    for extra in (0, 1, 3, 7):
+        m = with_passengers(design, extra)
+        Sq = _input_psd(s.track, f_key, m.speed_m_s, tuple(m.wheelset_x_m), s.lateral_cross,
+                        s.vertical_cross, s.gamma_max)
+        outputs = E._ride_outputs(m)
+        S = m.output_rows(outputs)
+        blocks = coupling_blocks(m.M, m.C, m.K, np.concatenate([m.Kq, m.Cq], -1), S)
+        mats = [state_matrix(m.M[np.ix_(b, b)], m.C[np.ix_(b, b)], m.K[np.ix_(b, b)]) for b in blocks]
+        cases.append((m, Sq, outputs, mats, [b.size for b in blocks]))
+    t = np.zeros((len(cases), 2))
+    for _ in range(3):  # interleaved, as in section 1: a drift of the VM hits both alike
+        for i, (m, Sq, outputs, mats, _) in enumerate(cases):
+            t[i, 0] += _median_time(lambda m=m, Sq=Sq, o=outputs: lagged_response_psd(m, f, o, Sq), reps) / 3
+            t[i, 1] += _median_time(lambda mats=mats: [np.linalg.eig(A) for A in mats], reps) / 3
+    return [(c[0].n_dof, t[i, 0], t[i, 1], c[4]) for i, c in enumerate(cases)]
+
+
 def control_pipeline(design, n_freq):
     """RideMetrics with the FRF from control.frequency_response: the same pipeline as
     ``evaluate`` (model, grid, inputs, outputs, metrics kernel) built the way a
@@ -187,6 +259,10 @@ def main(argv=None):
         t = _median_time(lambda dd=dd: ridecore.evaluate(dd), max(3, reps // 4))
         sc_dof.append((n_dof, t))
         print(f"   {n_dof} DoF (track {te}): {t * 1e3:8.2f} ms")
+    sc_p = passenger_scaling(d, max(3, reps // 4))
+    for n_dof, t, t_eig, sizes in sc_p:
+        print(f"   {n_dof} DoF ({(n_dof - sc_p[0][0]) // 13} further passengers, blocks {sizes}): "
+              f"spectra {t * 1e3:6.2f} ms, their eig {t_eig * 1e3:6.2f} ms")
     sc_b = []
     for B in (10, 40, 160):
         Xb = np.linspace(0.86 * k0, 1.14 * k0, B)[:, None]
@@ -226,7 +302,10 @@ def main(argv=None):
         ax[1].loglog([s[0] for s in sc_f], [s[2] / 2**20 for s in sc_f], "s--", label="peak MiB")
         ax[1].set(xlabel="n_freq", title="frequencies")
         ax[1].legend()
-        ax[2].plot([s[0] for s in sc_dof], [s[1] * 1e3 for s in sc_dof], "o-")
+        ax[2].plot([s[0] for s in sc_dof], [s[1] * 1e3 for s in sc_dof], "o-", label="track elements (evaluate)")
+        ax[2].plot([s[0] for s in sc_p], [s[1] * 1e3 for s in sc_p], "s-", label="passengers (spectra)")
+        ax[2].plot([s[0] for s in sc_p], [s[2] * 1e3 for s in sc_p], "^--", label="passengers (their eig)")
+        ax[2].legend(fontsize=7)
         ax[2].set(xlabel="DoF", ylabel="ms per evaluation", title="model size")
         ax[3].plot([s[0] for s in sc_b], [s[1] for s in sc_b], "o-")
         ax[3].set(xlabel="designs", ylabel="s (1 worker)", title="number of designs")
