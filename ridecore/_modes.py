@@ -115,28 +115,42 @@ class HuntingResult:
         return asdict(self)
 
 
-def _block_eigenvalues(m) -> list[tuple[np.ndarray, np.ndarray]]:
+def _block_eigenvalues(m, seen: dict | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
     """[(DoF indices, eigenvalues of the block's state matrix)] for every block of
     the coupling graph of M, C, K: their union is the spectrum of the whole state
     matrix (a block-diagonal matrix up to a permutation), at the cost of a few
-    small eigenvalue problems without eigenvectors instead of one large one."""
+    small eigenvalue problems without eigenvectors instead of one large one.
+
+    seen: {state matrix bytes: eigenvalues} of earlier calls; a block whose state
+    matrix is bitwise equal to one seen before (in a speed search, every block that
+    no speed-dependent term touches: the vertical-pitch block) is not solved again.
+    """
     labels = m.coupling_labels
     out = []
     for c in range(int(labels.max()) + 1):
         idx = np.flatnonzero(labels == c)
         sub = np.ix_(idx, idx)
-        out.append((idx, np.linalg.eigvals(state_matrix(m.M[sub], m.C[sub], m.K[sub]))))
+        A = state_matrix(m.M[sub], m.C[sub], m.K[sub])
+        key = (A.shape, A.tobytes()) if seen is not None else None
+        lam = None if key is None else seen.get(key)
+        if lam is None:
+            lam = np.linalg.eigvals(A)
+            if key is not None:
+                seen[key] = lam
+        out.append((idx, lam))
     return out
 
 
-def _max_real(design, speed_kmh: float, *, mode: bool = False) -> tuple[float, complex, str | None]:
+def _max_real(design, speed_kmh: float, *, mode: bool = False,
+              seen: dict | None = None) -> tuple[float, complex, str | None]:
     """(stability margin 1/s, the eigenvalue of largest real part, its dominant DoF
     if ``mode`` else None) at speed_kmh; margin > 0 is unstable (check_stability's
-    tolerance)."""
+    tolerance).  seen: the block eigenvalues of this search so far
+    (_block_eigenvalues)."""
     from ._model import build_model
 
     m = build_model(design, speed_kmh)
-    blocks = _block_eigenvalues(m)
+    blocks = _block_eigenvalues(m, seen)
     scale = max(float(np.abs(lam).max()) for _, lam in blocks)
     b = max(range(len(blocks)), key=lambda i: blocks[i][1].real.max())
     idx, lam_b = blocks[b]
@@ -168,12 +182,13 @@ def hunting_speed(
     interval to tol_kmh.
     """
     speeds = np.arange(v_min_kmh, v_max_kmh + step_kmh / 2, step_kmh)
+    seen: dict = {}  # block eigenvalues of this search: the speed-independent blocks solve once
     lo = None
     for v in speeds:
-        margin, lam, _ = _max_real(design, float(v))
+        margin, lam, _ = _max_real(design, float(v), seen=seen)
         if margin > 0:
             if lo is None:
-                _, lam, dof = _max_real(design, float(v), mode=True)
+                _, lam, dof = _max_real(design, float(v), mode=True, seen=seen)
                 return HuntingResult(float(v), abs(lam.imag) / (2 * np.pi), dof, v_max_kmh)
             hi = float(v)
             break
@@ -182,9 +197,9 @@ def hunting_speed(
         return HuntingResult(None, None, None, v_max_kmh)
     while hi - lo > tol_kmh:
         mid = 0.5 * (lo + hi)
-        if _max_real(design, mid)[0] > 0:
+        if _max_real(design, mid, seen=seen)[0] > 0:
             hi = mid
         else:
             lo = mid
-    _, lam, dof = _max_real(design, hi, mode=True)
+    _, lam, dof = _max_real(design, hi, mode=True, seen=seen)
     return HuntingResult(round(hi, 2), float(abs(lam.imag) / (2 * np.pi)), dof, v_max_kmh)

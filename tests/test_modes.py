@@ -127,3 +127,22 @@ def test_block_eigenvalues_are_the_spectrum_of_the_whole_state_matrix(paper):
     key = lambda z: np.lexsort((np.round(z.imag, 6), np.round(z.real, 6)))  # noqa: E731
     a, b = parts[key(parts)], whole[key(whole)]
     assert np.abs(a - b).max() <= 1e-9 * np.abs(whole).max()
+
+
+def test_a_speed_search_solves_the_speed_independent_block_once(paper):
+    """In one search, a block whose state matrix is bitwise equal at two speeds
+    (the vertical-pitch block: no creep term touches it) reuses its eigenvalues;
+    the lateral block, whose creep damping falls as 1/V, is solved at each speed."""
+    from ridecore._modes import _block_eigenvalues
+
+    seen: dict = {}
+    m = build_model(paper, 200.0)
+    a = _block_eigenvalues(m, seen)
+    b = _block_eigenvalues(build_model(paper, 260.0), seen)
+    by_dof = {m.dofs[idx[0]]: (x, y) for (idx, x), (_, y) in zip(a, b)}  # block -> (lam 200, lam 260)
+    vertical, lateral = by_dof["carbody.z"], by_dof["carbody.y"]
+    assert vertical[0] is vertical[1]
+    assert not np.array_equal(lateral[0], lateral[1])
+    fresh = _block_eigenvalues(build_model(paper, 260.0))
+    for (_, x), (_, y) in zip(b, fresh):
+        np.testing.assert_array_equal(x, y)  # reuse changes no value
