@@ -62,9 +62,10 @@ def eig_only(design):
     return run
 
 
-def _max_real_whole(design, speed_kmh, *, mode=False):
+def _max_real_whole(design, speed_kmh, *, mode=False, seen=None):
     """The hunting search's stability margin the direct way (the baseline): the
-    whole 108 x 108 state matrix, eigenvalues and eigenvectors at every speed."""
+    whole 108 x 108 state matrix, eigenvalues and eigenvectors at every speed
+    (``seen`` is accepted and ignored: the baseline reuses nothing)."""
     from ridecore._frf import UNSTABLE_REL
 
     m = ridecore.build_model(design, speed_kmh)
