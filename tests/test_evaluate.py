@@ -265,3 +265,25 @@ def test_longest_exposure_is_read_from_the_exposure_lists(paper, k_scale):
 
     assert any(m.exposure_z_hz.values()) or any(m.exposure_y_hz.values())
     assert m.longest_exposure_h == min(longest(m.exposure_z_hz), longest(m.exposure_y_hz))
+
+
+def test_metrics_kernel_general_input_matrix_equals_the_diagonal_one(paper):
+    """The metrics kernel's cross-spectra (transmissibilities) from the response to
+    the four rail inputs with their full, non-diagonal spectral matrix equal those
+    from the response along the sum/difference directions with its diagonal one
+    (S_yy = H B H^H either way; 1e-12: a change of basis by an orthonormal V)."""
+    from ridecore._evaluate import _metric_arrays
+    from ridecore._response import INPUT_DIRECTIONS
+
+    s = paper.settings
+    sp = ride_spectra(paper)
+    f_key = (s.f_min_hz, s.f_max_hz, DEFAULT_N_FREQ)
+    B_rail = INPUT_DIRECTIONS @ sp.B @ INPUT_DIRECTIONS.T  # (n_freq, 4, 4), z_L z_R y_L y_R
+    assert np.count_nonzero(B_rail[:, 0, 1])  # left/right cross-spectra: not diagonal
+    H_rail = sp.He @ INPUT_DIRECTIONS.T
+    diag = _metric_arrays(f_key, sp.outputs, sp.He[None], sp.B, sp.P_disp[None], s.axis_factors, "fdp")
+    full = _metric_arrays(f_key, sp.outputs, H_rail[None], B_rail, sp.P_disp[None], s.axis_factors, "fdp")
+    for name in ("vsth", "vbth"):
+        a, b = getattr(diag, name), getattr(full, name)
+        assert np.abs(a - b).max() <= 1e-12 * np.abs(a).max()
+    np.testing.assert_allclose(full.vsth_peak[1], diag.vsth_peak[1], rtol=1e-12)
