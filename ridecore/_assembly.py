@@ -146,22 +146,40 @@ class ParametricMatrices:
                                              np.array([f.speed_power for _, _, f in simple], dtype=float)))
         object.__setattr__(self, "_where", where)
 
-    def _coefficients(self, values: Mapping[str, np.ndarray], speed_m_s) -> dict[str, np.ndarray]:
-        """{matrix: coefficients (n_terms,)} of one design (scalar values): equal to
-        [f(values, speed_m_s) for f in coefs[matrix]]."""
-        v = np.empty(len(self._names) + 1)
-        v[:-1] = [values[n] for n in self._names]
+    def _coefficients(self, values: Mapping[str, np.ndarray], speed_m_s, batched: bool):
+        """({matrix: coefficients (n_terms,) + batch}, {matrix: (n_terms,) bool, the
+        terms that depend on an array value, or None without a batch}, batch shape):
+        equal to [f(values, speed_m_s) for f in coefs[matrix]], each broadcast to the
+        batch."""
+        vals = [values[n] for n in self._names]
+        shapes = [np.shape(x) for x in vals] if batched else []
+        batch = np.broadcast_shapes(*shapes) if batched else ()
+        v = np.empty((len(vals) + 1,) + batch)
+        v[:-1] = [np.broadcast_to(x, batch) for x in vals] if batched else vals
         v[-1] = 1.0
         idx, factor, power = self._simple
-        cs = factor * np.prod(v[idx], axis=1) * speed_m_s**power
-        out = {}
-        for name, (rows, at, g_idx, gen) in self._where.items():
-            c = np.empty(at.size + g_idx.size)
+        expand = (slice(None),) + (None,) * len(batch)
+        cs = factor[expand] * np.prod(v[idx], axis=1) * (speed_m_s**power)[expand]
+        # a product term varies if one of its parameters is an array
+        names_vary = np.array([len(sh) > 0 for sh in shapes] + [False]) if batched else None
+        generic = {name: [f(values, speed_m_s) for f in gen] for name, (_, _, _, gen) in self._where.items()}
+        if batched:
+            batch = np.broadcast_shapes(batch, *(np.shape(c) for cs_ in generic.values() for c in cs_))
+            cs = np.broadcast_to(cs, cs.shape[:1] + batch)
+        coefs, varying = {}, {}
+        for name, (rows, at, g_idx, _) in self._where.items():
+            c = np.empty((at.size + g_idx.size,) + batch)
             c[at] = cs[rows]
             if g_idx.size:
-                c[g_idx] = [f(values, speed_m_s) for f in gen]
-            out[name] = c
-        return out
+                c[g_idx] = [np.broadcast_to(x, batch) for x in generic[name]] if batch else generic[name]
+            if batch:
+                vary = np.zeros(c.shape[0], dtype=bool)
+                vary[at] = names_vary[idx[rows]].any(axis=1)
+                vary[g_idx] = [np.ndim(x) > 0 for x in generic[name]]
+            else:  # one design: nothing varies
+                vary = None
+            coefs[name], varying[name] = c, vary
+        return coefs, varying, batch
 
     def evaluate(
         self, values: Mapping[str, np.ndarray], speed_m_s, batched: bool | None = None
@@ -173,32 +191,22 @@ class ParametricMatrices:
         the nonzero entries of the bases only.  ``batched``: whether any value is
         an array (found from the values when None).
         """
-        out = {}
         if batched is None:
             batched = any(isinstance(v, np.ndarray) and v.ndim for v in values.values())
-        if not batched:
-            # one design (the common case): the coefficients as vectors, no broadcasting
-            for name, c in self._coefficients(values, speed_m_s).items():
-                basis = self.bases[name]
-                nz, packed = self._packed[name]
-                m = np.zeros(basis.shape[1] * basis.shape[2])
-                m[nz] = c @ packed
-                out[name] = m.reshape(basis.shape[1:])
-            return out
-        coefs = {name: [f(values, speed_m_s) for f in self.coefs[name]] for name in self.bases}
-        # one batch shape for every matrix, even those no batched parameter touches
-        batch = np.broadcast_shapes(*(np.shape(c) for cs in coefs.values() for c in cs))
+        coefs, varying, batch = self._coefficients(values, speed_m_s, batched)
+        out = {}
         for name, basis in self.bases.items():
             nz, packed = self._packed[name]
-            cs = coefs[name]
-            varying = [i for i, c in enumerate(cs) if np.ndim(c)]
-            fixed = np.array([0.0 if np.ndim(c) else float(c) for c in cs])
+            c, vary = coefs[name], varying[name]
             m = np.zeros(batch + (basis.shape[1] * basis.shape[2],))
-            # terms no batched parameter touches once, the others per design
-            m[..., nz] = fixed @ packed
-            if varying:
-                c = np.stack([np.broadcast_to(np.asarray(cs[i], dtype=float), batch) for i in varying], axis=-1)
-                m[..., nz] += c @ packed[varying]
+            if not batch:  # one design (the common case): one product
+                m[nz] = c @ packed
+            else:
+                # terms no batched parameter touches once, the others per design
+                first = c.reshape(c.shape[0], -1)[:, 0]
+                m[..., nz] = np.where(vary, 0.0, first) @ packed
+                if vary.any():
+                    m[..., nz] += np.moveaxis(c[vary], 0, -1) @ packed[vary]
             out[name] = m.reshape(batch + basis.shape[1:])  # (..., rows, cols)
         return out
 

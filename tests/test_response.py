@@ -243,10 +243,24 @@ def test_vector_coefficients_equal_the_coefficient_functions(paper):
     geometry = tuple((k, float(values[k])) for k in GEOMETRY_PARAMETERS)
     pm = _parametric(geometry, "paper")[0]
     for V in (10.0, 100 / 3.6, 80.0):
-        got = pm._coefficients(values, V)
+        got = pm._coefficients(values, V, batched=False)[0]
         for name, fs in pm.coefs.items():
             want = np.array([f(values, V) for f in fs], dtype=float)
             np.testing.assert_allclose(got[name], want, rtol=4 * np.finfo(float).eps, atol=0)
+    # batched (a mass and a creep coefficient vary): each design's column equals the
+    # functions of its own values, and exactly the terms that read them vary
+    scale = np.array([0.9, 1.0, 1.2])
+    batch = {**values, "m_3": values["m_3"] * scale, "f_22": values["f_22"] * scale}
+    got, varying, shape = pm._coefficients(batch, 30.0, batched=True)
+    assert shape == (3,)
+    for b, k in enumerate(scale):
+        one = {**values, "m_3": values["m_3"] * k, "f_22": values["f_22"] * k}
+        for name, fs in pm.coefs.items():
+            want = np.array([f(one, 30.0) for f in fs], dtype=float)
+            np.testing.assert_allclose(got[name][:, b], want, rtol=4 * np.finfo(float).eps, atol=0)
+    for name, fs in pm.coefs.items():
+        reads = [bool(np.ndim(f(batch, 30.0))) for f in fs]
+        np.testing.assert_array_equal(varying[name], reads)
 
 
 def test_paper_blocks_are_reached_by_the_expected_directions(paper, paper_model):
