@@ -160,19 +160,8 @@ class _Quadrature:
     band_matrix: np.ndarray | None
     comfort: np.ndarray  # (n_freq,): ∫ G df over the band range (zero below it)
     full: np.ndarray  # (n_freq,): ∫ G df over the whole grid
-    w2: Mapping[str, np.ndarray]  # name -> |W|^2 on the grid
     wq: Mapping[str, np.ndarray]  # name -> comfort * |W|^2: ∫ |W|^2 G df over the band range
     w4: np.ndarray  # (n_freq,): (2 pi f)^4, displacement PSD -> acceleration PSD
-
-    def band(self, G):
-        """1/3-octave band mean squares (n_band,) of a PSD (n_freq,)."""
-        if self.band_matrix is not None:
-            return self.band_matrix @ G
-        return iso2631.band_mean_square(self.f, G, self.bands)
-
-    def weighted(self, name: str, G) -> float:
-        """∫ |W|^2 G df over the band range."""
-        return float((self.comfort * self.w2[name]) @ G)
 
     def plain(self, G) -> float:
         """∫ G df over the band range."""
@@ -202,9 +191,8 @@ def _quadrature(f_key) -> _Quadrature:
     band_matrix = None
     if f.size <= QUADRATURE_WEIGHTS_MAX_N:
         band_matrix = np.ascontiguousarray(iso2631.band_mean_square(f, np.eye(f.size), bands).T)
-    w2 = {w: np.abs(iso2631.weighting(w, f)) ** 2 for w in ("Wk", "Wd", "Wb")}
-    wq = {w: comfort * v for w, v in w2.items()}
-    return _Quadrature(f, bands, n_low, band_matrix, comfort, full, w2, wq, (2 * np.pi * f) ** 4)
+    wq = {w: comfort * np.abs(iso2631.weighting(w, f)) ** 2 for w in ("Wk", "Wd", "Wb")}
+    return _Quadrature(f, bands, n_low, band_matrix, comfort, full, wq, (2 * np.pi * f) ** 4)
 
 
 @functools.lru_cache(maxsize=64)
