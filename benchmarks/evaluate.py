@@ -66,12 +66,12 @@ def _max_real_whole(design, speed_kmh, *, mode=False, seen=None):
     """The hunting search's stability margin the direct way (the baseline): the
     whole 108 x 108 state matrix, eigenvalues and eigenvectors at every speed
     (``seen`` is accepted and ignored: the baseline reuses nothing)."""
-    from ridecore._frf import UNSTABLE_REL
+    from ridecore._frf import instability_threshold
 
     m = ridecore.build_model(design, speed_kmh)
     lam, V = np.linalg.eig(state_matrix(m.M, m.C, m.K))
     k = int(np.argmax(lam.real))
-    margin = lam.real[k] - max(UNSTABLE_REL * np.abs(lam).max(), 1e-9)
+    margin = lam.real[k] - float(instability_threshold(np.abs(lam).max()))
     j = int(np.argmax(np.abs(V[: m.n_dof, k]) ** 2 * np.diag(m.M)))
     return float(margin), lam[k], m.dofs[j]
 

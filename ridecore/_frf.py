@@ -51,8 +51,10 @@ __all__ = [
 #: the modal result within ~1e-10 of the direct solve
 MAX_EIGVEC_COND = 1e6
 #: an eigenvalue with real part above this fraction of the largest |lambda|
-#: (and above 1e-9 1/s) is unstable; round-off of a stable rigid mode is ~1e-15
+#: (and above UNSTABLE_ABS) is unstable; round-off of a stable rigid mode is ~1e-15
 UNSTABLE_REL = 1e-9
+#: the absolute floor of that threshold, 1/s
+UNSTABLE_ABS = 1e-9
 
 
 @dataclass(frozen=True)
@@ -105,12 +107,17 @@ def state_matrix(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
     return A
 
 
+def instability_threshold(max_abs_lam):
+    """Real part (1/s) above which an eigenvalue counts as unstable, for the largest
+    |lambda| of its system: max(UNSTABLE_REL * max|lambda|, UNSTABLE_ABS)."""
+    return np.maximum(UNSTABLE_REL * max_abs_lam, UNSTABLE_ABS)
+
+
 def check_stability(lam: np.ndarray, speed_m_s: float | None = None) -> None:
     """Raise UnstableSystemError if any eigenvalue has a positive real part."""
-    if not np.any(lam.real > 1e-9):  # the common case: nothing above the absolute floor
+    if not np.any(lam.real > UNSTABLE_ABS):  # the common case: nothing above the floor
         return
-    scale = np.max(np.abs(lam), axis=-1, keepdims=True)
-    bad = lam.real > np.maximum(UNSTABLE_REL * scale, 1e-9)
+    bad = lam.real > instability_threshold(np.max(np.abs(lam), axis=-1, keepdims=True))
     if np.any(bad):
         worst = lam[bad][np.argmax(lam[bad].real)]
         at = f" at {speed_m_s * 3.6:.1f} km/h" if speed_m_s is not None else ""

@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ._frf import UNSTABLE_REL, state_matrix
+from ._frf import instability_threshold, state_matrix
 
 __all__ = ["Mode", "modes", "hunting_speed", "HuntingResult", "dof_label"]
 
@@ -156,7 +156,7 @@ def _max_real(design, speed_kmh: float, *, mode: bool = False,
     idx, lam_b = blocks[b]
     k = int(np.argmax(lam_b.real))
     # growth rate relative to the tolerance used by the stability check
-    margin = lam_b.real[k] - max(UNSTABLE_REL * scale, 1e-9)
+    margin = lam_b.real[k] - float(instability_threshold(scale))
     if not mode:
         return float(margin), lam_b[k], None
     # the mode's dominant DoF: kinetic-energy share of its eigenvector, within its block

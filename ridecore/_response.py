@@ -26,6 +26,7 @@ the general H S_qq H^H to round-off (tests/test_response.py).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -282,9 +283,7 @@ def _lagged(model, f_hz, outputs, inputs, psd: bool = False):
     Bk = model.Kq[..., :, cols].reshape(model.Kq.shape[:-1] + (n_w, 4)) @ V
     Bc = model.Cq[..., :, cols].reshape(model.Cq.shape[:-1] + (n_w, 4)) @ V
     batch = model.M.shape[:-2]
-    nb = 1
-    for n in batch:
-        nb *= n
+    nb = math.prod(batch)
     n_out = S.shape[0]
     # frequency-last layout inside the loop so every product is one contiguous GEMM
     He = np.zeros(batch + (n_out, 4, f.size), dtype=complex)
