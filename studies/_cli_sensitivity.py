@@ -7,7 +7,8 @@ import sys
 
 from ridecore._batch import BACKENDS, study_hash
 from ridecore._outputs import new_run_dir
-from ridecore._validation import ParameterError, check_choice
+from ridecore._validation import ParameterError
+from ridecore.cli._common import resolve_backend
 
 from ._methods import METHODS
 from ._report import format_tables, write_reports
@@ -65,12 +66,7 @@ def run(args) -> int:
         n = int(given[0].shape[0])
     study = study.with_changes(method=args.method, n=n, seed=args.seed,
                                second_order=args.second_order)
-    backend = args.backend or ("dask" if args.scheduler else "loky")
-    check_choice(backend, "backend", BACKENDS)
-    if args.scheduler and backend != "dask":
-        raise ParameterError(f"--scheduler: expected --backend dask, got --backend {backend}")
-    if args.jobs < 1:
-        raise ParameterError(f"--jobs: expected at least 1 worker, got {args.jobs}")
+    backend = resolve_backend(args)
 
     if given is not None:
         result = analyse_study(study, *given)

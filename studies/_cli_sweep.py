@@ -13,6 +13,7 @@ from ridecore._batch import BACKENDS
 from ridecore._design import load_design
 from ridecore._outputs import new_run_dir, write_csv, write_json
 from ridecore._validation import ParameterError, check_name
+from ridecore.cli._common import resolve_backend
 
 from ._sweep import DEFAULT_OUTPUTS, SPEED, SweepResult, parameter_sweep, speed_sweep, sweep_values
 
@@ -48,11 +49,7 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     design = load_design(args.design)
-    backend = args.backend or ("dask" if args.scheduler else "loky")
-    if args.scheduler and backend != "dask":
-        raise ParameterError(f"--scheduler: expected --backend dask, got --backend {backend}")
-    if args.jobs < 1:
-        raise ParameterError(f"--jobs: expected at least 1 worker, got {args.jobs}")
+    backend = resolve_backend(args)
     values = sweep_values(args.start, args.stop, args.steps, log=args.log)
     outputs = tuple(args.outputs or DEFAULT_OUTPUTS)
     kw = dict(n_jobs=args.jobs, backend=backend, scheduler=args.scheduler, progress=True)
