@@ -85,3 +85,20 @@ def test_speed_sweep_unstable_row_from_the_model(paper):
     r = speed_sweep(paper, [300.0], ("a_v",), backend="sequential", progress=False,
                     hunting=False)
     assert r.rows[0].status == "unstable" and "UnstableSystemError" in r.rows[0].reason
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--scheduler", "tcp://127.0.0.1:8786", "--backend", "loky"], "--scheduler: expected --backend dask"),
+    (["--jobs", "0"], "--jobs: expected at least 1 worker, got 0"),
+])
+@pytest.mark.parametrize("command", [
+    ["sweep", "c_23_z", "--from", "500", "--to", "2000", "--steps", "3"],
+    ["sensitivity", "seat", "--n", "8"],
+])
+def test_cli_parallel_options_are_checked_before_any_run(tmp_path, capsys, command, extra, message):
+    """Both study commands resolve --backend/--scheduler/--jobs the same way and
+    refuse a bad combination with one line, exit 2 (a usage error), and no run folder."""
+    rc = main(command + extra + ["--out", str(tmp_path)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and message in err and len(err.splitlines()) == 1
+    assert not any(tmp_path.iterdir())
