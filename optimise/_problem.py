@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore._design import Design, load_design
+from ridecore._design import Design, load_design, resolve_toml, shipped_names
 from ridecore._validation import (
     ParameterError,
     RideCoreError,
@@ -686,20 +686,11 @@ _CONSTRAINT_KEYS = ("working_space", "static_deflection", "hunting", "linear")
 
 def problem_names() -> list[str]:
     """Names of the shipped problem presets."""
-    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+    return shipped_names(PRESET_DIR)
 
 
 def _resolve(ref: str | Path) -> Path:
-    p = Path(str(ref))
-    if p.suffix == ".toml" or p.exists():
-        if not p.exists():
-            raise ParameterError(f"problem file {str(ref)!r}: expected an existing file, got none")
-        return p
-    preset = PRESET_DIR / f"{ref}.toml"
-    if preset.exists():
-        return preset
-    check_name(str(ref), problem_names(), "optimisation problem")
-    raise ParameterError(f"problem {ref!r}: expected a preset name or a TOML path")
+    return resolve_toml(ref, PRESET_DIR, "problem", kind="optimisation problem")
 
 
 def load_problem(ref: str | Path, design: Design | str | None = None) -> Problem:

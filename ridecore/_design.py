@@ -249,25 +249,41 @@ def _toml_value(v) -> str:
 
 def design_names() -> list[str]:
     """Names of the designs shipped in ridecore/designs."""
-    return sorted(p.stem for p in DESIGN_DIR.glob("*.toml"))
+    return shipped_names(DESIGN_DIR)
 
 
-def _resolve(ref: str | Path, relative_to: Path | None = None) -> Path:
+def shipped_names(folder: Path) -> list[str]:
+    """Names (file stems) of the TOML files shipped in ``folder``."""
+    return sorted(p.stem for p in folder.glob("*.toml"))
+
+
+def resolve_toml(ref: str | Path, shipped_dir: Path, what: str, *, kind: str | None = None,
+                 relative_to: Path | None = None) -> Path:
+    """Path of ``ref``: a TOML path (it must exist; a relative one is also tried
+    against ``relative_to``) or the name of a TOML shipped in ``shipped_dir``
+    (designs, study presets, problem presets).  what: the word in messages
+    ("design", "study", "problem"); kind: the word for an unknown name (default
+    ``what``).  An unknown name raises ParameterError naming the closest ones."""
     ref_s = str(ref)
     p = Path(ref_s)
-    if p.is_dir() and (p / "optimised.toml").exists():
-        return p / "optimised.toml"
     if p.suffix == ".toml" or p.exists():
         if not p.is_absolute() and relative_to is not None and not p.exists():
             p = relative_to / p
         if not p.exists():
-            raise ParameterError(f"design file {ref_s!r}: expected an existing file, got none")
+            raise ParameterError(f"{what} file {ref_s!r}: expected an existing file, got none")
         return p
-    shipped = DESIGN_DIR / f"{ref_s}.toml"
+    shipped = shipped_dir / f"{ref_s}.toml"
     if shipped.exists():
         return shipped
-    check_name(ref_s, design_names(), "design")  # raises, naming the closest shipped designs
-    raise ParameterError(f"design {ref_s!r}: expected a shipped name or a TOML path")
+    check_name(ref_s, shipped_names(shipped_dir), kind or what)  # raises, naming the closest
+    raise ParameterError(f"{what} {ref_s!r}: expected a shipped name or a TOML path")
+
+
+def _resolve(ref: str | Path, relative_to: Path | None = None) -> Path:
+    p = Path(str(ref))
+    if p.is_dir() and (p / "optimised.toml").exists():  # an optimisation run folder
+        return p / "optimised.toml"
+    return resolve_toml(ref, DESIGN_DIR, "design", relative_to=relative_to)
 
 
 def load_design(ref: str | Path) -> Design:

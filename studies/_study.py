@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from ridecore._components import NONNEGATIVE_KINDS, POSITIVE_KINDS, parameter_kinds
-from ridecore._design import Design, load_design
+from ridecore._design import Design, load_design, resolve_toml, shipped_names
 from ridecore._evaluate import RideMetrics
 from ridecore._validation import (
     ParameterError,
@@ -167,20 +167,11 @@ def _q(s) -> str:
 
 def preset_names() -> list[str]:
     """Names of the shipped study presets."""
-    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+    return shipped_names(PRESET_DIR)
 
 
 def _resolve(ref: str | Path) -> Path:
-    p = Path(str(ref))
-    if p.suffix == ".toml" or p.exists():
-        if not p.exists():
-            raise ParameterError(f"study file {str(ref)!r}: expected an existing file, got none")
-        return p
-    shipped = PRESET_DIR / f"{ref}.toml"
-    if shipped.exists():
-        return shipped
-    check_name(str(ref), preset_names(), "study preset")  # raises, naming the closest
-    raise ParameterError(f"study {ref!r}: expected a preset name or a TOML path")
+    return resolve_toml(ref, PRESET_DIR, "study", kind="study preset")
 
 
 def load_study(ref: str | Path) -> Study:
