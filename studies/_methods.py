@@ -437,11 +437,13 @@ def _blocks(X, y, step, n_base):
     return Xb[keep].reshape(-1, X.shape[1]), yb[keep].ravel(), int(keep.sum()), nb
 
 
-def _drop_note(n_dropped_units, unit, step):
+def _drop_note(n_dropped_units, unit, step, units=None):
+    """'N units (M rows) with failed evaluations dropped', or '' for none;
+    ``units``: the plural (default unit + 's')."""
     if not n_dropped_units:
         return ""
-    return (f"{n_dropped_units} {unit}{'s' if n_dropped_units > 1 else ''} "
-            f"({n_dropped_units * step} rows) with failed evaluations dropped")
+    word = unit if n_dropped_units == 1 else (units or unit + "s")
+    return f"{n_dropped_units} {word} ({n_dropped_units * step} rows) with failed evaluations dropped"
 
 
 def _sobol(settings, params, X, y, seed, output, n_base):
@@ -478,7 +480,7 @@ def _morris(settings, params, X, y, seed, output, n_base):
     d = len(params)
     step = rows_per_base(settings, d)
     Xk, yk, n_kept, nb = _blocks(X, y, step, n_base)
-    note = _drop_note(nb - n_kept, "trajectory", step).replace("trajectorys", "trajectories")
+    note = _drop_note(nb - n_kept, "trajectory", step, "trajectories")
     if n_kept < 2:
         return _nan_result(settings, params, output, yk.size, (nb - n_kept) * step,
                            f"{output}: fewer than 2 complete Morris trajectories; no indices")
