@@ -179,15 +179,17 @@ def _print_table(result: OptimisationResult, problem: Problem, check, out) -> No
 def convergence_figure(path: Path, result: OptimisationResult, problem: Problem) -> Path:
     """Every evaluation's objective (feasible dots, infeasible crosses) and the best
     feasible value so far, against the evaluation count."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # Figure on its own Agg canvas, no pyplot: the user's backend and pyplot's
+    # figure registry are left alone
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     n = np.arange(1, len(result.history) + 1)
     f = np.array([e.objective for e in result.history])
     feas = np.array([e.feasible for e in result.history])
-    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    fig = Figure(figsize=(7, 4), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
     ok = np.isfinite(f)
     ax.plot(n[ok & feas], f[ok & feas], ".", color="0.5", label="feasible evaluation")
     ax.plot(n[ok & ~feas], f[ok & ~feas], "x", color="tab:red", ms=4, label="infeasible")
@@ -207,5 +209,4 @@ def convergence_figure(path: Path, result: OptimisationResult, problem: Problem)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

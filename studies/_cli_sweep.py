@@ -112,14 +112,15 @@ def format_sweep(result: SweepResult) -> str:
 
 def sweep_figure(path: Path, result: SweepResult) -> Path:
     """Each output against the swept value; unstable/failed values marked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # Figure on its own Agg canvas, no pyplot: the user's backend and pyplot's
+    # figure registry are left alone
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     n = len(result.outputs)
-    fig, axes = plt.subplots(n, 1, figsize=(6.5, 2.2 * n + 0.6), sharex=True,
-                             constrained_layout=True, squeeze=False)
+    fig = Figure(figsize=(6.5, 2.2 * n + 0.6), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)
     x = np.array([r.value for r in result.rows])
     bad = np.array([r.status != "ok" for r in result.rows])
     for ax, o in zip(axes[:, 0], result.outputs):
@@ -139,5 +140,4 @@ def sweep_figure(path: Path, result: SweepResult) -> Path:
         title += " (red: not evaluable)"
     fig.suptitle(title, fontsize=10)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path

@@ -105,25 +105,26 @@ def _c(v) -> str:
     return repr(v) if math.isfinite(v) else ""
 
 
-def _plt():
-    import matplotlib
+def _figure(figsize):
+    """A constrained-layout Figure on its own Agg canvas: no pyplot, so the
+    user's backend and pyplot's figure registry are left alone."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def indices_figure(path: Path, result: StudyResult) -> Path:
     """Horizontal bars per output, ranked, error bars = CI half-widths."""
-    plt = _plt()
     st = result.study
     info = METHODS[st.method.name]
     shown = [k for k in info.index_names if k not in info.no_conf] or list(info.index_names)
     n_out = len(result.indices)
     d = len(st.names)
-    fig, axes = plt.subplots(1, n_out, figsize=(3.2 + 3.0 * n_out, 1.2 + 0.32 * d),
-                             constrained_layout=True, squeeze=False)
+    fig = _figure((3.2 + 3.0 * n_out, 1.2 + 0.32 * d))
+    axes = fig.subplots(1, n_out, squeeze=False)
     width = 0.8 / len(shown)
     for ax, (out, r) in zip(axes[0], result.indices.items()):
         ranked = r.ranked()[::-1]  # largest on top
@@ -141,16 +142,14 @@ def indices_figure(path: Path, result: StudyResult) -> Path:
     fig.suptitle(f"{st.name}: {info.title}, n = {st.method.n}, "
                  f"{st.method.conf_level:.0%} CI", fontsize=10)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 
 def convergence_figure(path: Path, result: StudyResult) -> Path:
     """Ranking index against N (checkpoints), one panel per output."""
-    plt = _plt()
     outs = result.convergence.outputs
-    fig, axes = plt.subplots(1, len(outs), figsize=(3.2 * len(outs) + 1.5, 3.2),
-                             constrained_layout=True, squeeze=False)
+    fig = _figure((3.2 * len(outs) + 1.5, 3.2))
+    axes = fig.subplots(1, len(outs), squeeze=False)
     for ax, oc in zip(axes[0], outs):
         for p, vs in oc.values.items():
             cs = [c if c is not None else 0.0 for c in oc.confs[p]]
@@ -163,5 +162,4 @@ def convergence_figure(path: Path, result: StudyResult) -> Path:
         ax.grid(True, alpha=0.3)
     axes[0][-1].legend(fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5))
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path

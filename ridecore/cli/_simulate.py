@@ -129,22 +129,24 @@ def _write_signals(path, cmp, csv_s: float) -> None:
     write_csv(path, head, ([f"{v:.6g}" for v in row] for row in cols))
 
 
-def _plt():
-    import matplotlib
+def _figure(figsize):
+    """A constrained-layout Figure on its own Agg canvas: no pyplot, so the
+    user's backend and pyplot's figure registry are left alone."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def _psd_figure(path, design, speed, cmp, title) -> None:
     """Seat PSD from both routes on one plot per axis: Welch of the simulated
     acceleration against ride_spectra(...).psd_acc."""
-    plt = _plt()
     sp = ride_spectra(design, speed, cmp.track)
     lo, hi = cmp.time_domain.f_lo_hz, cmp.time_domain.f_hi_hz
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    fig = _figure((11, 4.2))
+    axes = fig.subplots(1, 2)
     for ax, name, label in zip(axes, ("seat_z", "seat_y"), ("vertical", "lateral"), strict=True):
         f, p = welch_psd(cmp.response, name)
         sel = (f >= lo) & (f <= hi)
@@ -160,16 +162,15 @@ def _psd_figure(path, design, speed, cmp, title) -> None:
         ax.legend(fontsize=8)
     fig.suptitle(title, fontsize=9)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _history_figure(path, cmp, title) -> None:
     """Seat accelerations and the suspension deflections against the stop clearances."""
-    plt = _plt()
     r = cmp.response
     n = min(r.n_samples, int(PLOT_S * r.fs_hz))
     t = r.t_s[:n]
-    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True, constrained_layout=True)
+    fig = _figure((10, 8))
+    axes = fig.subplots(3, 1, sharex=True)
     for name in ("seat_z", "seat_y"):
         axes[0].plot(t, r.signal(name)[:n], lw=0.6, label=name)
     axes[0].set_ylabel("seat acceleration (m/s²)")
@@ -186,7 +187,6 @@ def _history_figure(path, cmp, title) -> None:
     axes[-1].set_xlabel("time (s)")
     fig.suptitle(title, fontsize=9)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _print_table(cmp, design, out) -> None:
