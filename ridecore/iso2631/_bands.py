@@ -35,6 +35,7 @@ __all__ = [
 # an exact integer times or divided by an exact power of ten is rounded once, to the
 # double nearest the decimal (0.63, not 6.3*0.1 = 0.6300000000000001).
 _MANTISSAS_X100 = np.array([100, 125, 160, 200, 250, 315, 400, 500, 630, 800], dtype=float)
+_MANTISSAS_X100.setflags(write=False)  # module state: nobody may edit it in place
 _OUTSIDE = ("raise", "zero")
 # Exact outer edges of the nominal 0.5-80 Hz bands (n = -3 ... 19): the
 # ISO 2631-1:1997 frequency range for health, comfort and perception.

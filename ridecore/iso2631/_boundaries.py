@@ -43,6 +43,7 @@ _FDP_MIN = {
     1 / 60: (2.8, 2.0),
 }
 _EXPOSURES_H = np.array(sorted(_FDP_MIN))
+_EXPOSURES_H.setflags(write=False)  # module state: nobody may edit it in place
 _AXES = ("z", "x", "y")
 _F_MIN_HZ, _F_MAX_HZ = 1.0, 80.0  # the 1985 boundaries are defined on 1-80 Hz only
 # Reduced comfort boundary = FDP / 3.15, i.e. FDP - 10 dB (ISO 2631:1985).
@@ -141,7 +142,7 @@ _BOUNDARIES = {"reduced-comfort": reduced_comfort_boundary, "fdp": fdp_boundary}
 @functools.lru_cache(maxsize=64)
 def _limit_table(boundary: str, nominal_hz: tuple, times: tuple, axis: str) -> np.ndarray:
     """Boundary values (n_exposure, n_band), cached: studies assess thousands of
-    spectra on the same bands."""
+    spectra on the same bands.  Read-only: every caller shares the one array."""
     f = np.asarray(nominal_hz)
     out = np.stack([_BOUNDARIES[boundary](f, t, axis) for t in times])
     out.setflags(write=False)

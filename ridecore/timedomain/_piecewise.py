@@ -239,7 +239,8 @@ def exceedance_report(response, stops: Sequence[BumpStop]) -> StopReport:
 
 
 class _SetSteps:
-    """Exact FOH step matrices per set of engaged stops and step size (cached)."""
+    """Exact FOH step matrices per set of engaged stops and step size (cached;
+    the cached matrices are read-only, so no caller can edit a later step's)."""
 
     def __init__(self, ss, stops, h: float):
         self.ss = ss
@@ -247,6 +248,8 @@ class _SetSteps:
         self.J = np.stack([s.row[ss.index] for s in stops])  # (n_stop, n_q)
         self.c = np.array([s.clearance_m for s in stops])
         self.dk = np.array([s.k_extra_N_m for s in stops])
+        for a in (self.J, self.c, self.dk):  # read by every cached entry
+            a.setflags(write=False)
         self.h = h
         self.nq = nq
         self._cache: dict[tuple[bytes, int], tuple] = {}
@@ -268,6 +271,8 @@ class _SetSteps:
             Bx = np.concatenate([ss.B, b[:, None]], axis=1)  # constant force as input "1"
             Phi, G0, G1 = foh_discretise(A, Bx, self.h / n_sub)
             hit = (Phi, G0[:, :-1], G1[:, :-1], G0[:, -1] + G1[:, -1])
+            for a in hit:
+                a.setflags(write=False)
             self._cache[key] = hit
         return hit
 

@@ -253,9 +253,26 @@ def limit_cross(auto, cross, option: str, gamma_max: float):
     return cross, clipped
 
 
+def _readonly(a: np.ndarray) -> np.ndarray:
+    """``a`` made read-only in place: for arrays this module has just created."""
+    a.setflags(write=False)
+    return a
+
+
+def _readonly_copy(a: np.ndarray) -> np.ndarray:
+    """``a`` if already read-only (e.g. ridecore's cached frequency grid), else a
+    read-only copy: for arrays that may be the caller's own, whose flags must not
+    change and whose later edits must not reach the result."""
+    return a if not a.flags.writeable else _readonly(a.copy())
+
+
 @dataclass(frozen=True, eq=False)
 class InputPSD:
     """Input spectral matrix of a vehicle's wheel-rail irregularities.
+
+    Frozen, and every array in it (those of :attr:`track` too) is read-only:
+    ridecore caches one InputPSD per track, speed and grid and hands the same
+    object to every design of a study.
 
     Attributes
     ----------
@@ -351,6 +368,11 @@ def input_spectral_matrix(
 
     vx, clip_v = limit_cross(tp.vertical, tp.vertical_cross, vertical_cross, g)
     lx, clip_l = limit_cross(tp.lateral, tp.lateral_cross, lateral_cross, g)
+    # read-only from here on (the result may be cached and shared, see InputPSD);
+    # f and x may be the caller's arrays: read-only copies, their flags untouched
+    f, x = _readonly_copy(f), _readonly_copy(x)
+    for a in (tau, tp.vertical, tp.lateral, vx, lx, clip_v, clip_l):
+        _readonly(a)
     track = TrackPSD(f_hz=f, speed_m_s=V, vertical=tp.vertical, vertical_cross=vx,
                      lateral=tp.lateral, lateral_cross=lx, spectrum=spec)
     notes = [n for n in (_clip_note("vertical", clip_v, f, V, g),
@@ -381,6 +403,7 @@ def input_spectral_matrix(
         check_coherence(S[:, sl, sl], f, names[sl],
                         hint=_coherence_hint(spec, direction, option))
     check_coherence(S, f, names)
+    _readonly(S)
     return InputPSD(S=S, names=names, f_hz=f, speed_m_s=V, wheelset_x_m=x, lags_s=tau,
                     track=track, clipped_vertical=clip_v, clipped_lateral=clip_l,
                     adjustments=tuple(notes))
