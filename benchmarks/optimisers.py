@@ -1,6 +1,9 @@
-"""Compare the three methods on presets with equal budgets (docs/OPTIMISATION.md).
+"""Benchmark of the optimisers shipped in ``optimise``: the three methods on presets
+with equal budgets (docs/OPTIMISATION.md).
 
-    python -m optimise._compare --budget 150 --jobs 2 --seed 0 [--problems seat suspension]
+Run from the repository root (ridecore installed, e.g. ``pip install -e .``):
+
+    python benchmarks/optimisers.py --budget 150 --jobs 2 --seed 0 [--problems seat suspension]
 
 Prints a Markdown table per problem: best objective reached, evaluations to get
 within 1 % and 0.1 % of the best of all methods (and within 1 % of the method's
@@ -15,10 +18,8 @@ import json
 import sys
 import time
 
+from optimise import METHODS, load_problem, optimise
 from ridecore._outputs import new_run_dir, write_json
-
-from ._problem import load_problem
-from ._run import METHODS, optimise
 
 
 def compare(problems, budget: int, seed: int, n_jobs: int, rel: float = 0.01):
@@ -72,7 +73,7 @@ def markdown(results, budget: int, rel: float = 0.01) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m optimise._compare", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python benchmarks/optimisers.py", description=__doc__)
     ap.add_argument("--problems", nargs="+", default=["seat", "suspension"])
     ap.add_argument("--budget", type=int, default=150)
     ap.add_argument("--seed", type=int, default=0)
