@@ -152,16 +152,21 @@ class ParametricMatrices:
         equal to [f(values, speed_m_s) for f in coefs[matrix]], each broadcast to the
         batch."""
         vals = [values[n] for n in self._names]
+        V = np.asarray(speed_m_s, dtype=float)  # () or a batch of speeds (B,)
         shapes = [np.shape(x) for x in vals] if batched else []
-        batch = np.broadcast_shapes(*shapes) if batched else ()
+        batch = np.broadcast_shapes(*shapes, V.shape) if batched else ()
         v = np.empty((len(vals) + 1,) + batch)
         v[:-1] = [np.broadcast_to(x, batch) for x in vals] if batched else vals
         v[-1] = 1.0
         idx, factor, power = self._simple
         expand = (slice(None),) + (None,) * len(batch)
-        cs = factor[expand] * np.prod(v[idx], axis=1) * (speed_m_s**power)[expand]
-        # a product term varies if one of its parameters is an array
+        vp = V[None, ...] ** power.reshape((-1,) + (1,) * V.ndim)  # (n_terms,) + V.shape
+        vp = vp.reshape(vp.shape[:1] + (1,) * (len(batch) - V.ndim) + V.shape)
+        cs = factor[expand] * np.prod(v[idx], axis=1) * vp
+        # a product term varies if one of its parameters (or the speed, for a term
+        # with V**p, p != 0) is an array
         names_vary = np.array([len(sh) > 0 for sh in shapes] + [False]) if batched else None
+        speed_vary = (power != 0) & (V.ndim > 0)
         generic = {name: [f(values, speed_m_s) for f in gen] for name, (_, _, _, gen) in self._where.items()}
         if batched:
             batch = np.broadcast_shapes(batch, *(np.shape(c) for cs_ in generic.values() for c in cs_))
@@ -174,7 +179,7 @@ class ParametricMatrices:
                 c[g_idx] = [np.broadcast_to(x, batch) for x in generic[name]] if batch else generic[name]
             if batch:
                 vary = np.zeros(c.shape[0], dtype=bool)
-                vary[at] = names_vary[idx[rows]].any(axis=1)
+                vary[at] = names_vary[idx[rows]].any(axis=1) | speed_vary[rows]
                 vary[g_idx] = [np.ndim(x) > 0 for x in generic[name]]
             else:  # one design: nothing varies
                 vary = None
@@ -184,7 +189,8 @@ class ParametricMatrices:
     def evaluate(
         self, values: Mapping[str, np.ndarray], speed_m_s, batched: bool | None = None
     ) -> dict[str, np.ndarray]:
-        """The matrices for parameter ``values`` (scalars, or arrays of shape (B,)).
+        """The matrices for parameter ``values`` (scalars, or arrays of shape (B,))
+        at ``speed_m_s`` (m/s: a scalar, or an array (B,) of one speed per design).
 
         Returns arrays of shape (..., rows, cols), the batch shape being that of
         the broadcast parameter values.  Equal to Σ_e coef_e B_e: the sum runs over
@@ -193,6 +199,7 @@ class ParametricMatrices:
         """
         if batched is None:
             batched = any(isinstance(v, np.ndarray) and v.ndim for v in values.values())
+        batched = bool(batched) or np.ndim(speed_m_s) > 0
         coefs, varying, batch = self._coefficients(values, speed_m_s, batched)
         out = {}
         for name, basis in self.bases.items():

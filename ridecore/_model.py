@@ -26,11 +26,11 @@ import numpy as np
 from ._assembly import Assembly, Body, Ground, ParametricMatrices, par
 from ._cache import BoundedCache
 from ._design import Design
+from ._stages import GRAVITY
 from ._validation import ParameterError, check_choice, check_positive
 
 __all__ = ["Model", "build_model", "build_human_model", "HUMAN_LINKS", "GEOMETRY_PARAMETERS", "GRAVITY", "kmh_to_m_s"]
 
-GRAVITY = 9.80665  # m/s^2, standard gravity (ISO 80000-3)
 
 #: parameters that enter the kinematics (the basis); all others only scale it
 GEOMETRY_PARAMETERS = (
@@ -74,7 +74,7 @@ class Model:
     elongation of every suspension element (``primary_z_w1_L``, ...).
     dof_counts: {"track", "vehicle", "human"}.
     wheelset_x_m: longitudinal wheelset positions (leading first), m.
-    speed_m_s: running speed, m/s.
+    speed_m_s: running speed, m/s (an array (B,) for a batch built at one speed per design).
     """
 
     M: np.ndarray
@@ -478,11 +478,18 @@ def build_model(
     overrides: optional {parameter: array (B,)} of non-geometric parameter values
     (SI); the matrices then carry a leading batch axis B (one assembly, B designs).
     Geometric parameters (GEOMETRY_PARAMETERS) cannot be batched this way: they
-    change the basis, so build one model per geometry instead.
+    change the basis, so build one model per geometry instead.  speed_kmh may
+    also be an array (B,): one speed per design of the batch.
     """
     if speed_kmh is None:
         speed_kmh = design.settings.speed_kmh
-    V = kmh_to_m_s(speed_kmh)
+    if np.ndim(speed_kmh):  # one speed per design of the batch (the hunting search)
+        arr = np.asarray(speed_kmh, dtype=float)
+        if arr.ndim != 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+            raise ParameterError(f"speed_kmh: expected a 1-d array of positive speeds in km/h, got {arr!r}")
+        V = arr / 3.6
+    else:
+        V = kmh_to_m_s(speed_kmh)
     te = design.settings.track_elements if track_elements is None else track_elements
     check_choice(te, "track_elements", ("none", "paper", "per-wheelset"))
     values: dict[str, np.ndarray] = dict(design.values())
@@ -502,7 +509,7 @@ def build_model(
             values[k] = arr
     geometry = tuple((k, float(values[k])) for k in GEOMETRY_PARAMETERS)
     pm, selectors, counts, ws_x = _parametric(geometry, te)
-    mats = pm.evaluate(values, V, batched=bool(overrides))
+    mats = pm.evaluate(values, V, batched=bool(overrides) or np.ndim(V) > 0)
     return Model(
         M=mats["M"],
         C=mats["C"],

@@ -18,7 +18,7 @@ import numpy as np
 
 from ._frf import instability_threshold, state_matrix
 
-__all__ = ["Mode", "modes", "hunting_speed", "HuntingResult", "dof_label"]
+__all__ = ["Mode", "modes", "hunting_speed", "hunting_speeds", "HuntingResult", "HuntingSpeeds", "dof_label"]
 
 _COORD_WORDS = {
     "z": "bounce",
@@ -115,57 +115,122 @@ class HuntingResult:
         return asdict(self)
 
 
-def _block_eigenvalues(m, seen: dict | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
-    """[(DoF indices, eigenvalues of the block's state matrix)] for every block of
-    the coupling graph of M, C, K: their union is the spectrum of the whole state
-    matrix (a block-diagonal matrix up to a permutation), at the cost of a few
-    small eigenvalue problems without eigenvectors instead of one large one.
-
-    seen: {state matrix bytes: eigenvalues} of earlier calls; a block whose state
-    matrix is bitwise equal to one seen before (in a speed search, every block that
-    no speed-dependent term touches: the vertical-pitch block) is not solved again.
-    """
+def _block_state_matrices(m):
+    """[(DoF indices, state matrices (..., 2n_b, 2n_b))] of every block of the
+    coupling graph of M, C, K: the union of their spectra is the spectrum of the
+    whole state matrix (a block-diagonal matrix up to a permutation)."""
     labels = m.coupling_labels
     out = []
     for c in range(int(labels.max()) + 1):
         idx = np.flatnonzero(labels == c)
-        sub = np.ix_(idx, idx)
-        A = state_matrix(m.M[sub], m.C[sub], m.K[sub])
-        key = (A.shape, A.tobytes()) if seen is not None else None
-        lam = None if key is None else seen.get(key)
-        if lam is None:
-            lam = np.linalg.eigvals(A)
-            if key is not None:
-                seen[key] = lam
-        out.append((idx, lam))
+        sub = (..., idx[:, None], idx[None, :])
+        out.append((idx, state_matrix(m.M[sub], m.C[sub], m.K[sub])))
     return out
 
 
-def _max_real(design, speed_kmh: float, *, mode: bool = False,
-              seen: dict | None = None) -> tuple[float, complex, str | None]:
-    """(stability margin 1/s, the eigenvalue of largest real part, its dominant DoF
-    if ``mode`` else None) at speed_kmh; margin > 0 is unstable (check_stability's
-    tolerance).  seen: the block eigenvalues of this search so far
-    (_block_eigenvalues)."""
+def _margins(design, overrides, speeds_kmh: np.ndarray, seen: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(stability margin (B,) 1/s, eigenvalue of largest real part (B,)) of B designs
+    (``design`` with ``overrides`` {name: (B,)}, or None: B copies of it), design b at
+    speeds_kmh[b].  margin > 0 is unstable by check_stability's threshold.
+
+    Eigenvalues of the decoupled blocks without eigenvectors, stacked over the batch;
+    seen: {state matrix bytes: eigenvalues} of this search so far: a block that no
+    speed-dependent term touches (the vertical-pitch block) is solved once per design.
+    """
     from ._model import build_model
 
-    m = build_model(design, speed_kmh)
-    blocks = _block_eigenvalues(m, seen)
-    scale = max(float(np.abs(lam).max()) for _, lam in blocks)
-    b = max(range(len(blocks)), key=lambda i: blocks[i][1].real.max())
-    idx, lam_b = blocks[b]
-    k = int(np.argmax(lam_b.real))
-    # growth rate relative to the tolerance used by the stability check
-    margin = lam_b.real[k] - float(instability_threshold(scale))
-    if not mode:
-        return float(margin), lam_b[k], None
-    # the mode's dominant DoF: kinetic-energy share of its eigenvector, within its block
-    sub = np.ix_(idx, idx)
-    lam_v, V = np.linalg.eig(state_matrix(m.M[sub], m.C[sub], m.K[sub]))
-    kv = int(np.argmin(np.abs(lam_v - lam_b[k])))
-    n = idx.size
-    j = int(np.argmax(np.abs(V[:n, kv]) ** 2 * np.diag(m.M)[idx]))
-    return float(margin), lam_b[k], m.dofs[idx[j]]
+    m = build_model(design, np.asarray(speeds_kmh, dtype=float), overrides=overrides)
+    B = speeds_kmh.size
+    best = np.full(B, -np.inf + 0j)
+    scale = np.zeros(B)
+    rows = np.arange(B)
+    for _, A in _block_state_matrices(m):
+        A = np.broadcast_to(A, (B,) + A.shape[-2:])
+        keys = [(A.shape[-1], a.tobytes()) for a in A]
+        todo = {k: b for b, k in enumerate(keys) if k not in seen}
+        if todo:
+            rows_new = list(todo.values())
+            for k, lam_b in zip(todo, np.linalg.eigvals(A[rows_new])):
+                seen[k] = lam_b
+        lam = np.stack([seen[k] for k in keys])
+        scale = np.maximum(scale, np.abs(lam).max(axis=-1))
+        cand = lam[rows, np.argmax(lam.real, axis=-1)]
+        best = np.where(cand.real > best.real, cand, best)
+    return best.real - instability_threshold(scale), best
+
+
+@dataclass(frozen=True)
+class HuntingSpeeds:
+    """Hunting critical speeds of B designs: speed_kmh (B,) km/h, NaN where the
+    design is linearly stable up to v_max_kmh; f_hz (B,) Hz, frequency |Im lam|/2 pi
+    of the eigenvalue that crosses (NaN where stable)."""
+
+    speed_kmh: np.ndarray
+    f_hz: np.ndarray
+    v_max_kmh: float
+
+
+def hunting_speeds(
+    design,
+    overrides=None,
+    *,
+    v_min_kmh: float = 20.0,
+    v_max_kmh: float = 500.0,
+    step_kmh: float = 20.0,
+    tol_kmh: float = 0.5,
+) -> HuntingSpeeds:
+    """Lowest speed (km/h) at which each of B designs becomes unstable (linear
+    hunting): ``design`` with ``overrides`` ({non-geometric parameter: (B,) SI},
+    None: the design alone, B = 1).
+
+    Sweeps v_min..v_max in steps of step_kmh, then bisects each design's first
+    unstable interval to tol_kmh (the result is the unstable end, rounded to
+    0.01 km/h); the designs of the batch are solved together at one speed each.
+    """
+    from ._validation import ParameterError, check_positive
+
+    for v, what in ((v_min_kmh, "v_min_kmh"), (v_max_kmh, "v_max_kmh"), (step_kmh, "step_kmh"),
+                    (tol_kmh, "tol_kmh")):
+        check_positive(v, what, "km/h")
+    if v_max_kmh < v_min_kmh:
+        raise ParameterError(f"v_max_kmh: expected >= v_min_kmh {v_min_kmh:g} km/h, got {v_max_kmh:g} km/h")
+    ov = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in (overrides or {}).items()}
+    B = next(iter(ov.values())).size if ov else 1
+    grid = np.arange(v_min_kmh, v_max_kmh + step_kmh / 2, step_kmh)
+    G = grid.size
+    seen: dict = {}
+
+    def margins(rows: np.ndarray, speeds: np.ndarray, reps: int = 1):
+        sub = {k: np.repeat(a[rows], reps) for k, a in ov.items()} or None
+        return _margins(design, sub, speeds, seen)
+
+    everyone = np.arange(B)
+    mg, lam = margins(everyone, np.tile(grid, B), G)
+    unstable = (mg > 0).reshape(B, G)
+    lam = lam.reshape(B, G)
+    speed = np.full(B, np.nan)
+    f_hz = np.full(B, np.nan)
+    first = np.argmax(unstable, axis=1)
+    hit = unstable.any(axis=1)
+    at_start = hit & (first == 0)
+    speed[at_start] = grid[0]
+    f_hz[at_start] = np.abs(lam[at_start, 0].imag) / (2 * np.pi)
+    search = np.flatnonzero(hit & (first > 0))
+    lo, hi = grid[first[search] - 1], grid[first[search]]
+    # each design halves its own interval: the same sequence of speeds as a search
+    # of that design alone
+    active = hi - lo > tol_kmh
+    while active.any():
+        a = np.flatnonzero(active)
+        mid = 0.5 * (lo[a] + hi[a])
+        up = margins(search[a], mid)[0] > 0
+        hi[a] = np.where(up, mid, hi[a])
+        lo[a] = np.where(up, lo[a], mid)
+        active = hi - lo > tol_kmh
+    if search.size:
+        speed[search] = np.round(hi, 2)
+        f_hz[search] = np.abs(margins(search, hi)[1].imag) / (2 * np.pi)
+    return HuntingSpeeds(speed, f_hz, float(v_max_kmh))
 
 
 def hunting_speed(
@@ -176,30 +241,22 @@ def hunting_speed(
     step_kmh: float = 20.0,
     tol_kmh: float = 0.5,
 ) -> HuntingResult:
-    """Lowest speed (km/h) at which the model becomes unstable (linear hunting).
-
-    Sweeps v_min..v_max in steps of step_kmh, then bisects the first unstable
-    interval to tol_kmh.
+    """Lowest speed (km/h) at which the model becomes unstable (linear hunting):
+    :func:`hunting_speeds` of the one design, with the dominant DoF of the mode
+    that goes unstable (kinetic-energy share of its eigenvector, within its block).
     """
-    speeds = np.arange(v_min_kmh, v_max_kmh + step_kmh / 2, step_kmh)
-    seen: dict = {}  # block eigenvalues of this search: the speed-independent blocks solve once
-    lo = None
-    for v in speeds:
-        margin, lam, _ = _max_real(design, float(v), seen=seen)
-        if margin > 0:
-            if lo is None:
-                _, lam, dof = _max_real(design, float(v), mode=True, seen=seen)
-                return HuntingResult(float(v), abs(lam.imag) / (2 * np.pi), dof, v_max_kmh)
-            hi = float(v)
-            break
-        lo = float(v)
-    else:
+    from ._model import build_model
+
+    r = hunting_speeds(design, v_min_kmh=v_min_kmh, v_max_kmh=v_max_kmh, step_kmh=step_kmh, tol_kmh=tol_kmh)
+    v = float(r.speed_kmh[0])
+    if not np.isfinite(v):
         return HuntingResult(None, None, None, v_max_kmh)
-    while hi - lo > tol_kmh:
-        mid = 0.5 * (lo + hi)
-        if _max_real(design, mid, seen=seen)[0] > 0:
-            hi = mid
-        else:
-            lo = mid
-    _, lam, dof = _max_real(design, hi, mode=True, seen=seen)
-    return HuntingResult(round(hi, 2), float(abs(lam.imag) / (2 * np.pi)), dof, v_max_kmh)
+    m = build_model(design, v)
+    blocks = _block_state_matrices(m)
+    lams = [np.linalg.eig(A) for _, A in blocks]
+    b = max(range(len(blocks)), key=lambda i: lams[i][0].real.max())
+    idx, (lam_v, V) = blocks[b][0], lams[b]
+    kv = int(np.argmax(lam_v.real))
+    n = idx.size
+    j = int(np.argmax(np.abs(V[:n, kv]) ** 2 * np.diag(m.M)[idx]))
+    return HuntingResult(v, float(r.f_hz[0]), m.dofs[idx[j]], v_max_kmh)

@@ -118,10 +118,10 @@ def test_block_eigenvalues_are_the_spectrum_of_the_whole_state_matrix(paper):
     """The hunting search reads the eigenvalues block by block: their union equals
     the eigenvalues of the whole 108 x 108 state matrix (1e-9 of the largest |lam|:
     eigenvalues of a non-symmetric matrix carry ~cond * eps of round-off)."""
-    from ridecore._modes import _block_eigenvalues
+    from ridecore._modes import _block_state_matrices
 
     m = build_model(paper, 250.0)
-    parts = np.concatenate([lam for _, lam in _block_eigenvalues(m)])
+    parts = np.concatenate([np.linalg.eigvals(A) for _, A in _block_state_matrices(m)])
     whole = np.linalg.eigvals(state_matrix(m.M, m.C, m.K))
     assert parts.size == whole.size
     key = lambda z: np.lexsort((np.round(z.imag, 6), np.round(z.real, 6)))  # noqa: E731
@@ -132,17 +132,32 @@ def test_block_eigenvalues_are_the_spectrum_of_the_whole_state_matrix(paper):
 def test_a_speed_search_solves_the_speed_independent_block_once(paper):
     """In one search, a block whose state matrix is bitwise equal at two speeds
     (the vertical-pitch block: no creep term touches it) reuses its eigenvalues;
-    the lateral block, whose creep damping falls as 1/V, is solved at each speed."""
-    from ridecore._modes import _block_eigenvalues
+    the lateral block, whose creep damping falls as 1/V, is solved at each speed;
+    reuse changes no value."""
+    from ridecore._modes import _block_state_matrices, _margins
 
+    n_blocks = len(_block_state_matrices(build_model(paper, 200.0)))
     seen: dict = {}
-    m = build_model(paper, 200.0)
-    a = _block_eigenvalues(m, seen)
-    b = _block_eigenvalues(build_model(paper, 260.0), seen)
-    by_dof = {m.dofs[idx[0]]: (x, y) for (idx, x), (_, y) in zip(a, b)}  # block -> (lam 200, lam 260)
-    vertical, lateral = by_dof["carbody.z"], by_dof["carbody.y"]
-    assert vertical[0] is vertical[1]
-    assert not np.array_equal(lateral[0], lateral[1])
-    fresh = _block_eigenvalues(build_model(paper, 260.0))
-    for (_, x), (_, y) in zip(b, fresh):
-        np.testing.assert_array_equal(x, y)  # reuse changes no value
+    m1 = _margins(paper, None, np.array([200.0]), seen)
+    n1 = len(seen)
+    m2 = _margins(paper, None, np.array([260.0]), seen)
+    # only the lateral block (creep damping ~ 1/V) is solved again; the other blocks are reused
+    assert n1 == n_blocks and len(seen) == n_blocks + 1
+    fresh = _margins(paper, None, np.array([260.0]), {})
+    np.testing.assert_array_equal(m2[0], fresh[0])
+    assert m1[0][0] != m2[0][0]
+
+
+def test_batched_hunting_search_equals_each_designs_own(paper):
+    """hunting_speeds of a batch (one speed per design at each step) gives each
+    design's own hunting_speed exactly: the same bisection sequence and the same
+    eigenvalue routine per matrix."""
+    from ridecore import hunting_speeds
+
+    k = np.array([1.0e6, 3.0e6, 8.0e6, 20.0e6])  # axle-guide stiffness: hunting 165-300 km/h
+    batch = hunting_speeds(paper, {"k_56_y": k}, v_min_kmh=100.0, v_max_kmh=400.0, step_kmh=50.0, tol_kmh=0.5)
+    for i, v in enumerate(k):
+        one = hunting_speed(paper.with_overrides({"k_56_y": float(v)}), v_min_kmh=100.0, v_max_kmh=400.0,
+                            step_kmh=50.0, tol_kmh=0.5)
+        assert (one.speed_kmh is None and np.isnan(batch.speed_kmh[i])) or batch.speed_kmh[i] == one.speed_kmh
+    assert np.isfinite(batch.speed_kmh).sum() >= 3
