@@ -33,22 +33,28 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
-import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ridecore._design import Design, load_design, resolve_toml, shipped_names
-from ridecore._validation import (
+from ridecore import (
+    GRAVITY,
+    STAGES,
+    Design,
     ParameterError,
-    RideCoreError,
+    SuspensionStage,
     check_bounds,
     check_choice,
     check_name,
     check_positive,
+    load_design,
+    resolve_toml,
+    shipped_names,
+    static_deflection_m,
 )
+from ridecore import WORKING_SPACE_STAGES as _WS_STAGES
 
 __all__ = [
     "Variable",
@@ -68,64 +74,16 @@ __all__ = [
 ]
 
 PRESET_DIR = Path(__file__).parent / "presets"
-#: standard gravity, m/s^2 (ISO 80000-3)
-GRAVITY = 9.80665
 #: a margin >= -FEAS_TOL counts as feasible: SLSQP and the trust region land on
 #: active constraints to round-off (~1e-12), far below any physical meaning
 FEAS_TOL = 1e-9
 SCALES = ("linear", "log")
 SENSES = ("min", "max")
-WORKING_SPACE_STAGES = ("primary_z", "bolster_z")
-#: human-body segment masses (paper Table 1); the passenger sits on the seat
-HUMAN_MASSES = ("m_a", "m_b", "m_c", "m_d", "m_e")
+WORKING_SPACE_STAGES = tuple(_WS_STAGES)
 
 
-@dataclass(frozen=True)
-class Stage:
-    """One spring stage of the static load path.
-
-    stiffness: parameter name of one element's vertical stiffness (N/m);
-    n_elements: elements sharing the load; load: (mass parameter name, share)
-    pairs, the share of that mass's weight this set of elements carries (the
-    carbody is shared by two bogies: 0.5).
-    """
-
-    stiffness: str
-    n_elements: int
-    load: tuple[tuple[str, float], ...]
-    description: str
-
-    def load_n(self, values: Mapping[str, float]) -> float:
-        """Load on one element, N."""
-        return GRAVITY * sum(share * values[m] for m, share in self.load) / self.n_elements
-
-
-_PASSENGER = tuple((m, 1.0) for m in HUMAN_MASSES)
-_HALF_CARBODY = tuple((m, 0.5) for m in ("m_3", "m_1", "m_2") + HUMAN_MASSES)
-#: static load paths (docs/MODEL.md element counts): the carbody, with its seat
-#: and passenger, rests on 2 bogies; each bogie has 2 side bearers (34), 4 bolster
-#: springs (45) and 4 axle-box springs (56); the seat cushion (23) carries the
-#: seat pan and the whole passenger (the backrest's vertical shear path is
-#: neglected, which overestimates the cushion sag slightly: conservative).
-STAGES: Mapping[str, Stage] = {
-    "seat": Stage("k_23_z", 1, (("m_2", 1.0),) + _PASSENGER,
-                  "seat cushion: (m_2 + passenger) g on 1 element k_23_z"),
-    "secondary": Stage("k_34_z", 2, _HALF_CARBODY,
-                       "side bearers: carbody/2 g on 2 elements k_34_z per bogie"),
-    "bolster": Stage("k_45_z", 4, _HALF_CARBODY + (("m_4", 1.0),),
-                     "bolster springs: (carbody/2 + m_4) g on 4 elements k_45_z per bogie"),
-    "primary": Stage("k_56_z", 4, _HALF_CARBODY + (("m_4", 1.0), ("m_5", 1.0)),
-                     "axle-box springs: (carbody/2 + m_4 + m_5) g on 4 elements k_56_z per bogie"),
-}
-
-
-def static_deflection_m(values: Mapping[str, float], stages: Sequence[str]) -> float:
-    """Static deflection (m) under gravity summed over ``stages`` (:data:`STAGES`).
-
-    delta = sum_s W_s / k_s, W_s = g sum(share m) / n_s the load on one element
-    (linear springs; "carbody" = m_3 + seat masses + passenger).
-    """
-    return sum(STAGES[s].load_n(values) / values[STAGES[s].stiffness] for s in stages)
+#: the static load paths (one table in ridecore: STAGES, static_deflection_m)
+Stage = SuspensionStage
 
 
 # ---------------------------------------------------------------------------
@@ -293,56 +251,6 @@ class ConstraintSpec:
 REPORT_METRICS = ("a_v", "a_wz", "a_wy", "vsth_peak_hz", "vsth_peak")
 
 
-@dataclass(frozen=True)
-class RideRow:
-    """x (D,) SI -> [objective, REPORT_METRICS..., working space..., v_crit?].
-
-    Metrics are averaged over the speeds; working-space ratios take the worst
-    speed.  Model failures (unstable above the hunting speed, invalid values)
-    raise RideCoreError so the batch engine records the row as failed.
-    """
-
-    base: Design
-    names: tuple[str, ...]
-    objective: Objective
-    ws_stages: tuple[str, ...]
-    hunting: HuntingConstraint | None
-
-    def __call__(self, x: np.ndarray) -> list[float]:
-        from ridecore import evaluate, hunting_speed
-        from ridecore._evaluate import WorkingSpaceWarning
-
-        design = self.base.with_overrides(dict(zip(self.names, map(float, x))),
-                                          source="optimisation candidate")
-        speeds = self.objective.speeds_kmh or (design.settings.speed_kmh,)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", WorkingSpaceWarning)
-                ms = [evaluate(design, speed_kmh=v, track=self.objective.track) for v in speeds]
-            row = [float(np.mean([m.value(self.objective.metric) for m in ms]))]
-            row += [float(np.mean([m.value(k) for m in ms])) for k in REPORT_METRICS]
-            row += [max(float(m.working_space[s]) for m in ms) for s in self.ws_stages]
-            if self.hunting is not None:
-                h = self.hunting
-                lo, hi = h.required_kmh - h.span_kmh, h.required_kmh + h.span_kmh
-                r = hunting_speed(design, v_min_kmh=lo, v_max_kmh=hi, step_kmh=h.span_kmh,
-                                  tol_kmh=h.tol_kmh)
-                row.append(hi if r.speed_kmh is None else float(r.speed_kmh))
-        except (np.linalg.LinAlgError, ArithmeticError) as err:
-            raise RideCoreError(f"evaluation failed: {type(err).__name__}: {err}") from None
-        return row
-
-
-@dataclass(frozen=True)
-class AnalyticRow:
-    """x (D,) -> [func(x)] for an analytic objective (tests, benchmarks)."""
-
-    func: Callable[[np.ndarray], float]
-
-    def __call__(self, x: np.ndarray) -> list[float]:
-        return [float(self.func(np.asarray(x, dtype=float)))]
-
-
 # ---------------------------------------------------------------------------
 # the problem
 # ---------------------------------------------------------------------------
@@ -478,7 +386,9 @@ class Problem:
 
     @property
     def outputs(self) -> tuple[str, ...]:
-        """Columns of one evaluation row (see RideRow / AnalyticRow)."""
+        """Columns of one evaluation row: the objective, REPORT_METRICS (means over the
+        objective's speeds), the working space of each constrained stage (the worst
+        speed), the hunting speed (km/h, clamped to the search window)."""
         if self.func is not None:
             return ("objective",)
         cols = ("objective",) + REPORT_METRICS
@@ -487,10 +397,24 @@ class Problem:
             cols += ("hunting_speed_kmh",)
         return cols
 
-    def row_function(self) -> Callable[[np.ndarray], list[float]]:
+    def model_function(self):
+        """The model in the engine's contract (ridecore.engine): X (n, D) SI -> rows
+        of :attr:`outputs` (a VectorFunction of ``func`` for an analytic problem)."""
+        from ridecore.engine import HuntingSearch, RideFunction, VectorFunction
+
         if self.func is not None:
-            return AnalyticRow(self.func)
-        return RideRow(self.base, self.names, self.objective, self.ws_stages, self.hunting)
+            return VectorFunction(self.func, self.names, ("objective",))
+        o = self.objective
+        ws = tuple(f"working_space.{s}" for s in self.ws_stages)
+        outs = (o.metric,) + REPORT_METRICS + ws
+        hunting = HuntingSearch()
+        if self.hunting is not None:
+            h = self.hunting
+            outs += ("hunting_speed_kmh",)
+            hunting = HuntingSearch(h.required_kmh - h.span_kmh, h.required_kmh + h.span_kmh,
+                                    h.span_kmh, h.tol_kmh)
+        return RideFunction(self.base, self.names, outs, speeds_kmh=o.speeds_kmh,
+                            speed_policy={w: "max" for w in ws}, track=o.track, hunting=hunting)
 
     @property
     def constraints(self) -> tuple[ConstraintSpec, ...]:

@@ -33,6 +33,7 @@ from ._design import Design, load_design
 from ._frf import frf
 from ._model import build_human_model, build_model, kmh_to_m_s
 from ._response import is_diagonal, lagged_psd, lagged_response_psd
+from ._stages import WORKING_SPACE_STAGES
 from ._static import static_elongations
 from ._validation import ParameterError, check_choice, check_positive
 from .iso2631._boundaries import _F_MAX_HZ, _F_MIN_HZ, _limit_table
@@ -78,7 +79,7 @@ PAPER_REPORTED = {
 
 _ACC_OUTPUTS = ("seat_z", "seat_y", "backrest_z", "head_z", "floor_z", "floor_y")
 #: suspension elements checked for working space: (stage, clearance parameter)
-_WORKING_SPACE = {"primary_z": "d_56_z", "bolster_z": "d_45_z"}
+_WORKING_SPACE = {name: st.clearance for name, st in WORKING_SPACE_STAGES.items()}
 
 
 class WorkingSpaceWarning(UserWarning):
