@@ -31,10 +31,10 @@ import numpy as np
 
 import ridecore
 from ridecore import _evaluate as E
-from ridecore._batch import CHUNK_SIZE, evaluate_batch
 from ridecore._evaluate import _input_psd, frequency_grid
 from ridecore._frf import coupling_blocks, state_matrix
 from ridecore._static import static_elongations
+from ridecore.engine import CHUNK_SIZE, RideFunction, evaluate_batch
 
 warnings.simplefilter("ignore")
 
@@ -223,10 +223,10 @@ def main(argv=None):
     print(f"\n3. batch engine, {rows} evaluations (k_56_z overrides, chunks of {chunk})")
     rates = {}
     for jobs, backend in ((1, "sequential"), (2, "loky")):
-        evaluate_batch(d, ["k_56_z"], X[: 4 * chunk], ["a_v"], n_jobs=jobs, backend=backend, progress=False)
+        evaluate_batch(RideFunction(d, ("k_56_z",)), X[: 4 * chunk], n_jobs=jobs, backend=backend, progress=False)
         best = 0.0
         for _ in range(2):
-            r = evaluate_batch(d, ["k_56_z"], X, ["a_v"], n_jobs=jobs, backend=backend, progress=False)
+            r = evaluate_batch(RideFunction(d, ("k_56_z",)), X, n_jobs=jobs, backend=backend, progress=False)
             assert r.ok.all()
             best = max(best, rows / r.elapsed_s)
         rates[jobs] = best
@@ -267,7 +267,7 @@ def main(argv=None):
     sc_b = []
     for B in (10, 40, 160):
         Xb = np.linspace(0.86 * k0, 1.14 * k0, B)[:, None]
-        r = evaluate_batch(d, ["k_56_z"], Xb, ["a_v"], backend="sequential", progress=False)
+        r = evaluate_batch(RideFunction(d, ("k_56_z",)), Xb, backend="sequential", progress=False)
         sc_b.append((B, r.elapsed_s))
         print(f"   {B:4d} designs (sequential): {r.elapsed_s:6.2f} s ({r.elapsed_s / B * 1e3:.2f} ms each)")
 

@@ -19,7 +19,7 @@ import sys
 import time
 
 from optimise import METHODS, load_problem, optimise
-from ridecore._outputs import new_run_dir, write_json
+from ridecore import new_run_dir, write_json
 
 
 def compare(problems, budget: int, seed: int, n_jobs: int, rel: float = 0.01):

@@ -36,15 +36,16 @@ def main(argv=None) -> int:
     study = load_study(args.preset).with_changes(method=args.method, n=args.n)
     rows = []
     ref_Y = None
-    from ridecore._batch import evaluate_batch
+    from ridecore.engine import evaluate_batch
+    from studies import model_function
 
     for j in args.jobs:
         # warm-up: start the workers (loky keeps them for the next call) and import
         # the model there, so that the timed run measures the study, not the start
         t0 = time.perf_counter()
         x0 = np.array([[p.nominal for p in study.parameters]] * (2 * j))
-        evaluate_batch(study.design, study.names, x0, study.outputs, n_jobs=j,
-                       backend=args.backend, chunk_size=1, progress=False)
+        evaluate_batch(model_function(study), x0, n_jobs=j, backend=args.backend, chunk_size=1,
+                       progress=False)
         start = time.perf_counter() - t0
         t0 = time.perf_counter()
         res = run_study(study, n_jobs=j, backend=args.backend, progress=False)

@@ -8,10 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore._batch import evaluate_batch
-from ridecore._design import load_design
-from ridecore._outputs import new_run_dir, write_csv, write_json
-from ridecore._validation import RideCoreError
+from ridecore import RideCoreError, load_design, new_run_dir, write_csv, write_json
+from ridecore.engine import evaluate_batch
 from ridecore.iso2631 import comfort_label
 
 from ._problem import Problem, load_problem, problem_names
@@ -101,8 +99,7 @@ def reevaluate(problem: Problem, folder: Path) -> dict[str, float]:
                 working_space=problem.working_space, static_deflection=problem.static_deflection,
                 hunting=problem.hunting, linear=problem.linear)
     x = np.array([[loaded[n] for n in p.names]])
-    res = evaluate_batch(None, p.names, x, p.outputs, n_jobs=1, backend="sequential",
-                         progress=False, func=p.row_function())
+    res = evaluate_batch(p.model_function(), x, n_jobs=1, backend="sequential", progress=False)
     if not res.ok[0]:
         raise RideCoreError(f"re-evaluating {folder}/optimised.toml failed: {res.errors[0]}")
     return dict(zip(p.outputs, (float(v) for v in res.Y[0])))

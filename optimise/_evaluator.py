@@ -1,40 +1,40 @@
 """The one gate every optimiser evaluates through: batches, budget, history, resume.
 
 An :class:`Evaluator` takes unit-cube points U (n, D), maps them to SI designs,
-evaluates the new ones in one call of the batch engine
-(:func:`ridecore._batch.evaluate_batch`, ``func=`` the problem's row function,
-n_jobs loky workers, one BLAS thread each, so 1 and 2 workers give
-bit-identical rows), and returns the objective and constraint margins.
+evaluates the new ones in one call of the engine (:func:`ridecore.engine.evaluate_batch`
+with the problem's model function: a :class:`ridecore.engine.RideFunction`, every
+row through the batched kernel and one batched hunting search; n_jobs loky
+workers, one BLAS thread each, so 1 and 2 workers give bit-identical rows), and
+returns the objective and constraint margins.
 
 - Every distinct SI point is evaluated once (a repeated query is free) and
   counts once against the budget; a batch that would overrun the budget raises
   :class:`BudgetExhausted` before anything is evaluated.
-- Every evaluated row is appended to a JSON-lines file as the batch returns
-  (header: problem hash; then ``{"x": [...], "y": [...], "error": ...}``; floats
-  round-trip exactly).  A resumed run reads an earlier file as a cache: the
-  optimisers are deterministic for a given seed, so they replay the same
-  queries, get the stored rows back without computing, and continue from where
-  the earlier run stopped.
+- Every evaluated row goes to the engine's :class:`ridecore.engine.EvaluationStore`
+  as the batch returns (row = order of evaluation).  A resumed run copies the
+  validated rows of an earlier store into its own: the optimisers are
+  deterministic for a given seed, so they replay the same queries, the engine
+  finds the stored rows (same x, bit for bit) without computing, and the run
+  continues from where the earlier one stopped.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ridecore._batch import evaluate_batch, study_hash
-from ridecore._validation import ParameterError
+from ridecore import ParameterError
+from ridecore.engine import EvaluationStore, Progress, evaluate_batch, study_hash
 
 from ._problem import FEAS_TOL, Problem
 
-__all__ = ["Evaluator", "BudgetExhausted", "Evaluation"]
+__all__ = ["Evaluator", "BudgetExhausted", "Evaluation", "HISTORY_NAME"]
+
+#: the evaluation store of an optimisation run folder
+HISTORY_NAME = "history.jsonl"
 
 
 class BudgetExhausted(Exception):
@@ -68,15 +68,6 @@ def _key(x: np.ndarray) -> bytes:
     return np.ascontiguousarray(x, dtype=float).tobytes()
 
 
-def _none_nan(v):
-    return math.nan if v is None else float(v)
-
-
-def _nan_none(v):
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
 class Evaluator:
     """Evaluate unit-cube points of ``problem`` within ``budget`` evaluations.
 
@@ -104,10 +95,9 @@ class Evaluator:
         self.problem = problem
         self.budget = int(budget)
         self.n_jobs = int(n_jobs)
-        self.progress = progress
         self.label = label
         self.key = study_hash(problem.identity())
-        self._row = problem.row_function()
+        self._fn = problem.model_function()
         self._index: dict[bytes, int] = {}
         self._X: list[np.ndarray] = []
         self._Y: list[np.ndarray] = []
@@ -119,44 +109,39 @@ class Evaluator:
         self._best_i: int | None = None
         self.n_computed = 0
         self.n_reused = 0
-        self._cache = self._read_store(Path(resume_from)) if resume_from is not None else {}
-        self.store = Path(store) if store is not None else None
-        if self.store is not None and not self.store.exists():
-            self._write_lines([{"hash": self.key, "names": list(problem.names),
-                                "outputs": list(problem.outputs)}])
-        self._t0 = time.perf_counter()
-        self._last_print = 0.0
+        self.store = None
+        self._scratch = None
+        if store is None and resume_from is not None:  # continue into a store of this process's own
+            import tempfile
+
+            self._scratch = tempfile.TemporaryDirectory(prefix="ridecore-resume-")
+            store = Path(self._scratch.name) / HISTORY_NAME
+        if store is not None:
+            self.store = EvaluationStore(store, self.key, problem.outputs, problem.names)
+            if resume_from is not None:
+                self._copy_rows(Path(resume_from))
+        self._bar = Progress(self.budget, label=f"evaluations{f' ({label})' if label else ''}", enabled=progress)
 
     # -- store ---------------------------------------------------------------------
-    def _read_store(self, path: Path) -> dict[bytes, tuple[np.ndarray, str | None]]:
+    def _copy_rows(self, path: Path) -> None:
+        """Copy the validated rows of an earlier run's store into this run's store."""
         if path.is_dir():
-            path = path / "history.jsonl"
-        if not path.exists():
+            path = path / HISTORY_NAME
+        if not path.is_file():
             raise ParameterError(f"resume: expected an evaluation history at {path}, got none")
-        lines = path.read_text().splitlines()
-        if not lines:
-            return {}
-        head = json.loads(lines[0])
-        if head.get("hash") != self.key:
-            raise ParameterError(
-                f"resume {path}: expected problem hash {self.key}, got {head.get('hash')} "
-                "(the problem, base design or objective changed)")
-        cache = {}
-        for line in lines[1:]:
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # a line cut by an interruption
-            x = np.array(rec["x"], dtype=float)
-            cache[_key(x)] = (np.array([_none_nan(v) for v in rec["y"]]), rec.get("error"))
-        return cache
-
-    def _write_lines(self, recs) -> None:
-        with self.store.open("a") as fh:
-            for r in recs:
-                fh.write(json.dumps(r) + "\n")
-            fh.flush()
-            os.fsync(fh.fileno())
+        old = EvaluationStore(path, self.key, self.problem.outputs, self.problem.names)
+        try:
+            rows = old.load()
+        except ParameterError as err:
+            raise ParameterError(f"resume {path}: expected problem hash {self.key}: {err} "
+                                 "(the problem, base design or objective changed)") from None
+        fh = self.store.open_for_append()
+        try:
+            for i in sorted(rows):
+                r = rows[i]
+                EvaluationStore.append(fh, [i], [r.x], [r.y], [r.error])
+        finally:
+            self.store.close(fh)
 
     # -- evaluation ----------------------------------------------------------------
     @property
@@ -190,33 +175,13 @@ class Evaluator:
             len(idx), len(self.problem.constraints))
 
     def _run(self, xs: list[np.ndarray]) -> None:
-        todo = [x for x in xs if _key(x) not in self._cache]
-        rows: dict[bytes, tuple[np.ndarray, str | None]] = {}
-        if todo:
-            Xt = np.array(todo)
-            res = evaluate_batch(
-                None, self.problem.names, Xt, self.problem.outputs,
-                n_jobs=self.n_jobs, backend="sequential" if self.n_jobs == 1 else "loky",
-                progress=False, func=self._row,
-            )
-            for x, y, e in zip(todo, res.Y, res.errors):
-                rows[_key(x)] = (np.asarray(y, dtype=float), e)
-            self.n_computed += len(todo)
-        recs = []
         Xa = np.array(xs)
-        Ya = []
-        errs = []
-        for x in xs:
-            k = _key(x)
-            if k in rows:
-                y, e = rows[k]
-            else:
-                y, e = self._cache[k]
-                self.n_reused += 1
-            Ya.append(y)
-            errs.append(e)
-            recs.append({"x": [float(v) for v in x], "y": [_nan_none(v) for v in y], "error": e})
-        Ya = np.array(Ya)
+        res = evaluate_batch(self._fn, Xa, n_jobs=self.n_jobs,
+                             backend="sequential" if self.n_jobs == 1 else "loky",
+                             store=self.store, progress=False, row_offset=self.used)
+        self.n_computed += res.n_computed
+        self.n_reused += len(xs) - res.n_computed
+        Ya, errs = res.Y, res.errors
         F, G, V = self.problem.assess(Xa, Ya)
         p = self.problem
         for j, x in enumerate(xs):
@@ -234,26 +199,10 @@ class Evaluator:
             # strict "<": ties keep the earliest point, so the baseline wins ties
             if feas and (self._best_i is None or F[j] < self._F[self._best_i]):
                 self._best_i = i
-        if self.store is not None:
-            self._write_lines(recs)
-        self._report()
-
-    def _report(self) -> None:
-        if not self.progress:
-            return
-        now = time.perf_counter()
-        if not sys.stderr.isatty() and now - self._last_print < 2.0 and self.remaining > 0:
-            return
-        self._last_print = now
         best = self.best()
         metric = self.problem.objective.metric if self.problem.func is None else "objective"
-        if best is None:
-            state = "no feasible design yet"
-        else:
-            state = f"best {metric} {best.objective:.6g}"
-        el = now - self._t0
-        print(f"{self.label}: {self.used}/{self.budget} evaluations ({self.n_computed} computed"
-              f", {el:.0f} s), {state}", file=sys.stderr, flush=True)
+        self._bar.update(len(xs), status="no feasible design yet" if best is None
+                         else f"best {metric} {best.objective:.6g}")
 
     # -- history -------------------------------------------------------------------
     def record(self, i: int) -> Evaluation:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore._validation import RideCoreError, check_choice
+from ridecore import RideCoreError, check_choice
 
 from ._de import run_de
 from ._evaluator import BudgetExhausted, Evaluation, Evaluator

@@ -7,24 +7,71 @@ Public API (shapes and units in each docstring):
 - FRF core: :func:`frf`, :class:`FrfResult`; modes: :func:`modes`, :func:`hunting_speed`
 - comfort: :func:`evaluate` -> :class:`RideMetrics`, :func:`analyse`, :func:`weighting`
 - track inputs: the :mod:`ridecore.track` subpackage; ISO 2631: :mod:`ridecore.iso2631`
+- the evaluation engine (model contract, batches, store): :mod:`ridecore.engine`
+- suspension stages and static load paths: :data:`STAGES`; run folders: :func:`new_run_dir`
 """
 
 from ._compare import CompareRow, CompareTable, compare_designs
-from ._design import Design, EvaluationSettings, Parameter, design_names, load_design
-from ._evaluate import RideAnalysis, RideMetrics, RideSpectra, analyse, evaluate, ride_spectra
+from ._components import NONNEGATIVE_KINDS, POSITIVE_KINDS, parameter_kinds, parameter_units
+from ._design import Design, EvaluationSettings, Parameter, design_names, load_design, resolve_toml, shipped_names
+from ._evaluate import (
+    RideAnalysis,
+    RideMetrics,
+    RideSpectra,
+    WorkingSpaceWarning,
+    analyse,
+    evaluate,
+    evaluate_rows,
+    ride_spectra,
+)
 from ._frf import FrfResult, frf
-from ._model import Model, build_human_model, build_model
-from ._modes import HuntingResult, Mode, hunting_speed, modes
+from ._model import GEOMETRY_PARAMETERS, Model, build_human_model, build_model
+from ._modes import HuntingResult, HuntingSpeeds, Mode, hunting_speed, hunting_speeds, modes
+from ._outputs import DEFAULT_OUT, new_run_dir, write_csv, write_json
+from ._stages import GRAVITY, HUMAN_MASSES, STAGES, WORKING_SPACE_STAGES, SuspensionStage, static_deflection_m
 from ._validation import (
     ParameterError,
     RideCoreError,
     SpectrumError,
     UnstableSystemError,
+    check_bounds,
+    check_choice,
+    check_finite,
+    check_name,
+    check_nonnegative,
+    check_positive,
 )
 from .iso2631 import weighting
 
 __all__ = [
     "Design",
+    "resolve_toml",
+    "shipped_names",
+    "parameter_kinds",
+    "parameter_units",
+    "POSITIVE_KINDS",
+    "NONNEGATIVE_KINDS",
+    "GEOMETRY_PARAMETERS",
+    "evaluate_rows",
+    "WorkingSpaceWarning",
+    "hunting_speeds",
+    "HuntingSpeeds",
+    "new_run_dir",
+    "write_csv",
+    "write_json",
+    "DEFAULT_OUT",
+    "GRAVITY",
+    "HUMAN_MASSES",
+    "STAGES",
+    "WORKING_SPACE_STAGES",
+    "SuspensionStage",
+    "static_deflection_m",
+    "check_bounds",
+    "check_choice",
+    "check_finite",
+    "check_name",
+    "check_nonnegative",
+    "check_positive",
     "EvaluationSettings",
     "Parameter",
     "design_names",

@@ -557,7 +557,7 @@ def compare_designs(
     ``error`` instead of raising.
     """
     from . import iso2631
-    from ._batch import Progress
+    from .engine import Progress
     from .track import get_spectrum
 
     designs = list(designs)

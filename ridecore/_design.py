@@ -157,6 +157,13 @@ class Design:
         """All parameter values in SI units, by name."""
         return {k: p.value for k, p in self.parameters.items()}
 
+    def identity(self) -> dict:
+        """What determines this design's results: every value (SI) and every
+        evaluation setting (not the sources), JSON-serialisable (for hashes)."""
+        s = self.settings
+        return {"values": self.values(),
+                "settings": {f.name: getattr(s, f.name) for f in dataclasses.fields(s) if f.name != "sources"}}
+
     def components(self) -> dict[str, object]:
         """The physical components (frozen dataclasses), by class name."""
         vals = self.values()

@@ -26,7 +26,7 @@ from ._methods import (
     generate_sample,
     salib_problem,
 )
-from ._run import StudyResult, analyse_study, find_run_dir, run_study
+from ._run import StudyResult, analyse_study, find_run_dir, model_function, run_study
 from ._study import PRESET_DIR, Study, load_study, preset_names, study_from_dict
 from ._sweep import SweepResult, SweepRow, parameter_sweep, speed_sweep, sweep_values
 
@@ -38,6 +38,7 @@ __all__ = [
     "PRESET_DIR",
     "StudyResult",
     "run_study",
+    "model_function",
     "analyse_study",
     "find_run_dir",
     "METHODS",

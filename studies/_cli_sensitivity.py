@@ -5,10 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
-from ridecore._batch import BACKENDS, study_hash
-from ridecore._outputs import new_run_dir
-from ridecore._validation import ParameterError
-from ridecore.cli._common import resolve_backend
+from ridecore import ParameterError, new_run_dir
+from ridecore.engine import BACKENDS, resolve_backend, study_hash
 
 from ._methods import METHODS
 from ._report import format_tables, write_reports
@@ -66,7 +64,7 @@ def run(args) -> int:
         n = int(given[0].shape[0])
     study = study.with_changes(method=args.method, n=n, seed=args.seed,
                                second_order=args.second_order)
-    backend = resolve_backend(args)
+    backend, jobs = resolve_backend(args.backend, args.scheduler, args.jobs)
 
     if given is not None:
         result = analyse_study(study, *given)
@@ -83,7 +81,7 @@ def run(args) -> int:
             print(f"ride: resuming {folder}", file=sys.stderr)
         else:
             folder = new_run_dir(args.out, "sensitivity", study.label)
-        result = run_study(study, run_dir=folder, n_jobs=args.jobs, backend=backend,
+        result = run_study(study, run_dir=folder, n_jobs=jobs, backend=backend,
                            scheduler=args.scheduler, progress=True)
 
     write_reports(result, folder, figures=not args.no_figures)

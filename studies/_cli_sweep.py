@@ -9,11 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore._batch import BACKENDS
-from ridecore._design import load_design
-from ridecore._outputs import new_run_dir, write_csv, write_json
-from ridecore._validation import ParameterError, check_name
-from ridecore.cli._common import resolve_backend
+from ridecore import ParameterError, check_name, load_design, new_run_dir, write_csv, write_json
+from ridecore.engine import BACKENDS, resolve_backend
 
 from ._sweep import DEFAULT_OUTPUTS, SPEED, SweepResult, parameter_sweep, speed_sweep, sweep_values
 
@@ -49,10 +46,10 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     design = load_design(args.design)
-    backend = resolve_backend(args)
+    backend, jobs = resolve_backend(args.backend, args.scheduler, args.jobs)
     values = sweep_values(args.start, args.stop, args.steps, log=args.log)
     outputs = tuple(args.outputs or DEFAULT_OUTPUTS)
-    kw = dict(n_jobs=args.jobs, backend=backend, scheduler=args.scheduler, progress=True)
+    kw = dict(n_jobs=jobs, backend=backend, scheduler=args.scheduler, progress=True)
     if args.parameter == SPEED:
         if args.speed is not None:
             raise ParameterError("--speed: expected no fixed speed in a speed sweep, got one")

@@ -39,7 +39,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ridecore._validation import ParameterError, check_choice
+from ridecore import ParameterError, check_choice
 
 __all__ = [
     "METHODS",

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore._outputs import write_csv, write_json
+from ridecore import write_csv, write_json
 
 from ._methods import METHODS
 from ._run import StudyResult

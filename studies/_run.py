@@ -18,9 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore._batch import BatchResult, EvaluationStore, evaluate_batch, study_hash
-from ridecore._outputs import DEFAULT_OUT
-from ridecore._validation import ParameterError
+from ridecore import DEFAULT_OUT, ParameterError
+from ridecore.engine import BatchResult, EvaluationStore, RideFunction, VectorFunction, evaluate_batch, study_hash
 
 from ._convergence import Convergence, convergence
 from ._methods import OutputIndices, analyse
@@ -145,8 +144,9 @@ def run_study(
     recomputed) and analyse ``study``.
 
     run_dir: folder of the evaluation store (None: no store).  n_jobs,
-    backend, scheduler: see ``ridecore._batch.evaluate_batch``.  func:
-    evaluate ``func(x)`` instead of the ride model (analytic test functions).
+    backend, scheduler: see ``ridecore.engine.evaluate_batch``.  func:
+    evaluate ``func(x)`` instead of the ride model (analytic test functions), or
+    any model in the engine's contract (a callable with ``outputs``).
     """
     X = study.sample()
     key = study_hash(study.hash_payload(X))
@@ -156,13 +156,22 @@ def run_study(
         run_dir.mkdir(parents=True, exist_ok=True)
         _write_record(run_dir, study, key, X.shape[0])
         path = run_dir / STORE_NAME  # EvaluationStore cuts a partial last line itself
-        store = EvaluationStore(path, key, study.outputs, X.shape[0])
-    batch = evaluate_batch(
-        study.design if func is None else None, study.names, X, study.outputs,
-        speed_kmh=study.speed_kmh, track=study.track, n_jobs=n_jobs, backend=backend,
-        scheduler=scheduler, store=store, progress=progress, func=func,
-    )
+        store = EvaluationStore(path, key, study.outputs, study.names)
+    batch = evaluate_batch(model_function(study, func), X, n_jobs=n_jobs, backend=backend,
+                           scheduler=scheduler, store=store, progress=progress)
     return analyse_study(study, X, batch.Y, key=key, errors=batch.errors, batch=batch)
+
+
+def model_function(study: Study, func=None):
+    """The study's model in the engine's contract: a RideFunction of its design,
+    parameters, outputs, speed and track; or ``func`` (wrapped per row when it is a
+    plain function x (D,) -> y)."""
+    if func is None:
+        speeds = () if study.speed_kmh is None else (study.speed_kmh,)
+        return RideFunction(study.design, study.names, study.outputs, speeds_kmh=speeds, track=study.track)
+    if hasattr(func, "outputs"):
+        return func
+    return VectorFunction(func, study.names, study.outputs)
 
 
 def _write_record(run_dir: Path, study: Study, key: str, n_rows: int) -> None:

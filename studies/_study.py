@@ -38,10 +38,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore._components import NONNEGATIVE_KINDS, POSITIVE_KINDS, parameter_kinds
-from ridecore._design import Design, load_design, resolve_toml, shipped_names
-from ridecore._evaluate import RideMetrics
-from ridecore._validation import (
+from ridecore import (
+    NONNEGATIVE_KINDS,
+    POSITIVE_KINDS,
+    Design,
     ParameterError,
     RideCoreError,
     check_bounds,
@@ -49,7 +49,12 @@ from ridecore._validation import (
     check_finite,
     check_name,
     check_positive,
+    load_design,
+    parameter_kinds,
+    resolve_toml,
+    shipped_names,
 )
+from ridecore.engine import ride_outputs
 
 from ._methods import DISTRIBUTIONS, MethodSettings, ParameterSpec, generate_sample
 
@@ -214,7 +219,7 @@ def study_from_dict(data: Mapping, *, path: Path | None = None) -> Study:
     if not isinstance(outputs, list) or not outputs:
         raise ParameterError(f"outputs: expected a non-empty list of metric names, got {outputs!r}")
     for o in outputs:
-        check_name(str(o), RideMetrics.NUMERIC, "output")
+        check_name(str(o), ride_outputs(), "output")
     if len(set(outputs)) != len(outputs):
         raise ParameterError(f"outputs: expected each metric once, got {outputs!r}")
 

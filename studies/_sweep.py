@@ -10,18 +10,15 @@ Rows that fail (unstable, invalid) never stop a sweep; they carry the reason.
 
 from __future__ import annotations
 
-import functools
 import math
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ridecore._batch import evaluate_batch
-from ridecore._design import Design, load_design
-from ridecore._evaluate import RideMetrics
-from ridecore._validation import ParameterError, check_name, check_positive
+from ridecore import Design, ParameterError, RideMetrics, check_name, check_positive, hunting_speed, load_design
+from ridecore.engine import SPEED as _SPEED_COLUMN
+from ridecore.engine import RideFunction, evaluate_batch
 
 __all__ = ["SweepRow", "SweepResult", "parameter_sweep", "speed_sweep", "sweep_values",
            "SPEED", "DEFAULT_OUTPUTS"]
@@ -111,7 +108,7 @@ def _check_outputs(outputs: Sequence[str]) -> tuple[str, ...]:
 def _status(err: str | None) -> tuple[str, str]:
     if err is None:
         return "ok", ""
-    return ("unstable" if err.startswith("UnstableSystemError") else "failed"), err
+    return ("unstable" if err.startswith("unstable:") else "failed"), err
 
 
 def parameter_sweep(
@@ -138,8 +135,9 @@ def parameter_sweep(
     values = np.asarray(values, dtype=float).ravel()
     for v in values:
         design.with_overrides({parameter: float(v)})  # raises ParameterError naming the value
-    batch = evaluate_batch(design, (parameter,), values[:, None], outputs, speed_kmh=speed_kmh,
-                           track=track, n_jobs=n_jobs, backend=backend, scheduler=scheduler,
+    fn = RideFunction(design, (parameter,), outputs, speeds_kmh=() if speed_kmh is None else (speed_kmh,),
+                      track=track)
+    batch = evaluate_batch(fn, values[:, None], n_jobs=n_jobs, backend=backend, scheduler=scheduler,
                            progress=progress)
     rows = tuple(
         SweepRow(float(v), dict(zip(outputs, map(float, batch.Y[i]))), *_status(batch.errors[i]))
@@ -147,16 +145,6 @@ def parameter_sweep(
     speed = design.settings.speed_kmh if speed_kmh is None else float(speed_kmh)
     return SweepResult(design.name, parameter, design.parameters[parameter].unit, outputs, rows,
                        speed, track or design.settings.track, None, batch.elapsed_s)
-
-
-def _speed_row(design: Design, outputs: tuple[str, ...], track: str | None, x) -> list[float]:
-    """Outputs of ``design`` at speed x[0] km/h (runs in the workers)."""
-    from ridecore._evaluate import WorkingSpaceWarning, evaluate
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", WorkingSpaceWarning)
-        m = evaluate(design, speed_kmh=float(x[0]), track=track)
-    return [m.value(o) for o in outputs]
 
 
 def speed_sweep(
@@ -178,8 +166,6 @@ def speed_sweep(
     """
     import time
 
-    from ridecore._modes import hunting_speed
-
     design = design if isinstance(design, Design) else load_design(design)
     outputs = _check_outputs(outputs)
     speeds = np.asarray(speeds_kmh, dtype=float).ravel()
@@ -191,9 +177,8 @@ def speed_sweep(
         v_crit = hunting_speed(design, v_max_kmh=max(float(speeds.max()), 40.0)).speed_kmh
     above = np.zeros(speeds.size, bool) if v_crit is None else speeds >= v_crit
     run = np.flatnonzero(~above)
-    func = functools.partial(_speed_row, design, outputs, track)
-    batch = evaluate_batch(None, ("speed_kmh",), speeds[run][:, None], outputs, func=func,
-                           n_jobs=n_jobs, backend=backend, scheduler=scheduler,
+    fn = RideFunction(design, (_SPEED_COLUMN,), outputs, track=track)
+    batch = evaluate_batch(fn, speeds[run][:, None], n_jobs=n_jobs, backend=backend, scheduler=scheduler,
                            progress=progress)
     rows: list[SweepRow] = []
     k = 0

@@ -1,6 +1,7 @@
-"""Batch evaluation engine (ridecore._batch): analytic Ishigami through the engine,
+"""The evaluation engine (ridecore.engine): analytic Ishigami through the engine,
 bit-identical results for 1 and 2 workers and on a dask LocalCluster, failures
-recorded without stopping a batch, and the store skipping finished rows."""
+recorded (typed) without stopping a batch, and the store reusing only rows it can
+validate."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 from SALib.test_functions import Ishigami
 
-from ridecore._batch import EvaluationStore, evaluate_batch, study_hash
+from ridecore.engine import EvaluationStore, RideFunction, VectorFunction, evaluate_batch, study_hash
 from studies import MethodSettings, ParameterSpec, analyse, generate_sample
 
 #: Ishigami (a = 7, b = 0.1) analytic Sobol' indices, Saltelli et al. (2008) ch. 4
@@ -32,8 +33,8 @@ def test_ishigami_sobol_indices_within_bootstrap_ci():
     params = [ParameterSpec(f"x{i}", -np.pi, np.pi) for i in (1, 2, 3)]
     ms = MethodSettings(name="sobol", n=1024, num_resamples=300)
     X = generate_sample(ms, params, seed=11)
-    batch = evaluate_batch(None, [p.name for p in params], X, ["y"], func=ishigami,
-                           backend="sequential", progress=False)
+    fn = VectorFunction(ishigami, tuple(p.name for p in params))
+    batch = evaluate_batch(fn, X, backend="sequential", progress=False)
     assert batch.ok.all() and batch.n_computed == X.shape[0]
     # the engine is only a loop here: its Y must be the vectorised function's
     np.testing.assert_array_equal(batch.Y[:, 0], Ishigami.evaluate(X))
@@ -63,10 +64,10 @@ def test_ishigami_second_order():
 
 def test_one_and_two_workers_bit_identical_on_real_model(paper):
     X = _real_sample(paper, n=40)  # three chunks of CHUNK_SIZE = 16: both workers busy
-    outs = ("a_v", "a_wz", "vsth_peak")
-    one = evaluate_batch(paper, REAL_NAMES, X, outs, n_jobs=1, backend="loky", progress=False)
-    two = evaluate_batch(paper, REAL_NAMES, X, outs, n_jobs=2, backend="loky", progress=False)
-    seq = evaluate_batch(paper, REAL_NAMES, X, outs, backend="sequential", progress=False)
+    fn = RideFunction(paper, REAL_NAMES, ("a_v", "a_wz", "vsth_peak"))
+    one = evaluate_batch(fn, X, n_jobs=1, backend="loky", progress=False)
+    two = evaluate_batch(fn, X, n_jobs=2, backend="loky", progress=False)
+    seq = evaluate_batch(fn, X, backend="sequential", progress=False)
     assert one.ok.all()
     # bit-identical: fixed chunks (the same rows batched together) and one BLAS thread
     assert np.array_equal(one.Y, two.Y) and np.array_equal(one.Y, seq.Y)
@@ -77,7 +78,7 @@ def test_one_and_two_workers_bit_identical_on_real_model(paper):
     m = evaluate(paper.with_overrides(dict(zip(REAL_NAMES, X[0]))))
     assert one.Y[0, 0] == pytest.approx(m.a_v, rel=1e-9)
     # chunks of other sizes agree to the same bound
-    small = evaluate_batch(paper, REAL_NAMES, X, outs, backend="sequential", chunk_size=3, progress=False)
+    small = evaluate_batch(fn, X, backend="sequential", chunk_size=3, progress=False)
     np.testing.assert_allclose(small.Y, one.Y, rtol=1e-9)
 
 
@@ -85,33 +86,67 @@ def test_one_and_two_workers_bit_identical_on_real_model(paper):
 def test_dask_local_cluster_matches_loky(paper):
     pytest.importorskip("dask.distributed")
     X = _real_sample(paper, n=4, seed=5)
-    loky = evaluate_batch(paper, REAL_NAMES, X, ("a_v", "a_wy"), n_jobs=2, progress=False)
-    dask = evaluate_batch(paper, REAL_NAMES, X, ("a_v", "a_wy"), n_jobs=2, backend="dask",
-                          progress=False)
+    fn = RideFunction(paper, REAL_NAMES, ("a_v", "a_wy"))
+    loky = evaluate_batch(fn, X, n_jobs=2, progress=False)
+    dask = evaluate_batch(fn, X, n_jobs=2, backend="dask", progress=False)
     assert np.array_equal(loky.Y, dask.Y)
 
 
 def test_failed_rows_recorded_and_batch_continues(paper):
     X = np.array([[25.5e3], [-1.0], [30e3]])  # row 1: a negative stiffness
-    b = evaluate_batch(paper, ("k_23_z",), X, ("a_v",), backend="sequential", progress=False)
+    b = evaluate_batch(RideFunction(paper, ("k_23_z",)), X, backend="sequential", progress=False)
     assert b.ok.tolist() == [True, False, True]
     assert np.isnan(b.Y[1, 0]) and np.isfinite(b.Y[[0, 2], 0]).all()
-    assert "k_23_z" in b.errors[1] and "positive" in b.errors[1]
-    assert "1 failed" in b.summary()
+    assert b.errors[1].startswith("invalid: ") and "k_23_z" in b.errors[1] and "positive" in b.errors[1]
+    assert "1 failed (1 invalid)" in b.summary() and b.failure_counts() == {"invalid": 1}
 
 
 def test_store_skips_finished_rows(tmp_path):
     X = np.linspace(-1, 1, 12).reshape(4, 3)
     names = ("x1", "x2", "x3")
+    fn = VectorFunction(ishigami, names)
     key = study_hash({"X": X, "f": "ishigami"})
-    store = EvaluationStore(tmp_path / "ev.jsonl", key, ["y"], 4)
-    first = evaluate_batch(None, names, X[:2].copy(), ["y"], func=ishigami, store=store,
-                           backend="sequential", progress=False)
+    store = EvaluationStore(tmp_path / "ev.jsonl", key, ["y"], names)
+    first = evaluate_batch(fn, X[:2].copy(), store=store, backend="sequential", progress=False, chunk_size=2)
     assert first.n_computed == 2
-    full = evaluate_batch(None, names, X, ["y"], func=ishigami, store=store,
-                          backend="sequential", progress=False)
-    assert full.n_computed == 2  # rows 0 and 1 came from the store
+    full = evaluate_batch(fn, X, store=store, backend="sequential", progress=False, chunk_size=2)
+    assert full.n_computed == 2  # rows 0 and 1 (one whole chunk) came from the store
     np.testing.assert_array_equal(full.Y[:, 0], Ishigami.evaluate(X))
-    other = EvaluationStore(tmp_path / "ev.jsonl", "0" * 16, ["y"], 4)
+    other = EvaluationStore(tmp_path / "ev.jsonl", "0" * 16, ["y"], names)
     with pytest.raises(Exception, match="study hash"):
         other.load()
+
+
+def test_store_rejects_rows_it_cannot_validate(tmp_path):
+    """A stored row is reused only if well formed and its x is the row asked for;
+    a chunk with any row missing is recomputed whole (bit-identical to a run
+    without interruption)."""
+    import json
+
+    names = ("x1", "x2", "x3")
+    fn = VectorFunction(ishigami, names)
+    X = np.linspace(-1, 1, 24).reshape(8, 3)
+    path = tmp_path / "ev.jsonl"
+    store = EvaluationStore(path, "k", ["y"], names)
+    ref = evaluate_batch(fn, X, store=store, backend="sequential", progress=False, chunk_size=4)
+    lines = path.read_text().splitlines()
+    rec = json.loads(lines[1])
+    forged = dict(rec, x=[9.0, 9.0, 9.0])               # a row that is not the sample's row 0
+    wrong = dict(json.loads(lines[6]), y=[1.0, 2.0])    # wrong number of outputs (row 5)
+    path.write_text("\n".join([lines[0], json.dumps(forged), "[]", json.dumps(wrong)] + lines[2:6]
+                              + [lines[2]] + lines[7:]) + "\n")   # lines[2] again: a duplicate
+    again = evaluate_batch(fn, X, store=store, backend="sequential", progress=False, chunk_size=4)
+    np.testing.assert_array_equal(again.Y, ref.Y)
+    assert again.n_computed == 8   # one row missing in each chunk: both chunks recomputed whole
+    assert again.n_rejected >= 3    # the forged row, the "[]" line, the wrong-length row
+    assert "rejected" in again.summary()
+
+
+def test_store_refuses_a_second_writer(tmp_path):
+    store = EvaluationStore(tmp_path / "ev.jsonl", "k", ["y"], ("x1",))
+    fh = store.open_for_append()
+    try:
+        with pytest.raises(Exception, match="another process"):
+            EvaluationStore(tmp_path / "ev.jsonl", "k", ["y"], ("x1",)).open_for_append()
+    finally:
+        store.close(fh)

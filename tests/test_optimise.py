@@ -220,7 +220,7 @@ def test_hunting_margin_matches_the_full_sweep():
     p = load_problem("suspension")
     x = p.x_base.copy()
     x[p.names.index("k_56_y")] = 1.0e6  # soft axle guides: hunting near 165 km/h
-    row = dict(zip(p.outputs, p.row_function()(x)))
+    row = dict(zip(p.outputs, p.model_function()(x[None, :]).Y[0]))
     full = hunting_speed(load_design("paper").with_overrides({"k_56_y": 1.0e6}))
     # both bisect to tol 0.5-1 km/h, from different brackets
     assert abs(row["hunting_speed_kmh"] - full.speed_kmh) <= 1.5
@@ -302,7 +302,7 @@ def test_custom_toml_problem_with_linear_and_working_space(tmp_path):
     assert np.isnan(g[0])  # needs the model
     assert g[1] == pytest.approx((4 * p.base["k_56_z"] - 2.0e6) / 2.0e6, rel=1e-12)
     # the objective is the mean over the speeds, the working space the worst speed
-    row = dict(zip(p.outputs, p.row_function()(p.x_base)))
+    row = dict(zip(p.outputs, p.model_function()(p.x_base[None, :]).Y[0]))
     ms = [evaluate(p.base, speed_kmh=v) for v in (80.0, 100.0)]
     assert row["objective"] == pytest.approx(np.mean([m.a_wz for m in ms]), rel=1e-12)
     assert row["working_space.primary_z"] == pytest.approx(

@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from SALib.test_functions import Ishigami
 
-from ridecore._batch import evaluate_batch
-from ridecore._validation import ParameterError
+from ridecore import ParameterError
 from ridecore.cli import main
+from ridecore.engine import VectorFunction, evaluate_batch
 from studies import (
     MethodSettings,
     ParameterSpec,
@@ -96,7 +96,7 @@ def test_same_seed_same_sample_and_hash_changes_with_bounds(tmp_path):
     assert np.array_equal(a.sample(), b.sample())
     assert not np.array_equal(a.sample(), a.with_changes(seed=8).sample())
     c = load_study(_write(tmp_path, SMALL.replace("pct = 20", "pct = 25"), "c.toml"))
-    from ridecore._batch import study_hash
+    from ridecore.engine import study_hash
 
     assert study_hash(a.hash_payload(a.sample())) == study_hash(b.hash_payload(b.sample()))
     assert study_hash(a.hash_payload(a.sample())) != study_hash(c.hash_payload(c.sample()))
@@ -216,7 +216,7 @@ def test_failed_rows_dropped_by_blocks_and_filled_for_efast():
 
     ms = MethodSettings(name="sobol", n=256)
     X = generate_sample(ms, X3, 3)
-    b = evaluate_batch(None, ["x1", "x2", "x3"], X, ["y"], func=f, backend="sequential",
+    b = evaluate_batch(VectorFunction(f, ("x1", "x2", "x3")), X, backend="sequential",
                        progress=False)
     assert 0 < b.n_failed < X.shape[0] // 4
     r = analyse(ms, X3, X, b.Y, ["y"], seed=3)["y"]
@@ -229,7 +229,7 @@ def test_failed_rows_dropped_by_blocks_and_filled_for_efast():
     for name, n, unit in (("morris", 40, 4), ("rbd-fast", 400, 1)):
         ms = MethodSettings(name=name, n=n)
         X = generate_sample(ms, X3, 3)
-        b = evaluate_batch(None, ["x1", "x2", "x3"], X, ["y"], func=f, backend="sequential",
+        b = evaluate_batch(VectorFunction(f, ("x1", "x2", "x3")), X, backend="sequential",
                            progress=False)
         r = analyse(ms, X3, X, b.Y, ["y"], seed=3)["y"]
         units = b.Y[:, 0].reshape(-1, unit)  # Morris: whole trajectories of D + 1 rows go
@@ -238,7 +238,7 @@ def test_failed_rows_dropped_by_blocks_and_filled_for_efast():
 
     ms = MethodSettings(name="efast", n=129)
     X = generate_sample(ms, X3, 3)
-    b = evaluate_batch(None, ["x1", "x2", "x3"], X, ["y"], func=f, backend="sequential",
+    b = evaluate_batch(VectorFunction(f, ("x1", "x2", "x3")), X, backend="sequential",
                        progress=False)
     r = analyse(ms, X3, X, b.Y, ["y"], seed=3)["y"]
     assert r.n_dropped == b.n_failed > 0 and "interpolation" in r.note

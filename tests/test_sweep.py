@@ -84,7 +84,7 @@ def test_speed_sweep_unstable_row_from_the_model(paper):
     # without the hunting pre-check the model itself reports the unstable row
     r = speed_sweep(paper, [300.0], ("a_v",), backend="sequential", progress=False,
                     hunting=False)
-    assert r.rows[0].status == "unstable" and "UnstableSystemError" in r.rows[0].reason
+    assert r.rows[0].status == "unstable" and r.rows[0].reason.startswith("unstable: unstable system")
 
 
 @pytest.mark.parametrize("extra, message", [

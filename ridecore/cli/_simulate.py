@@ -19,7 +19,7 @@ import sys
 
 import numpy as np
 
-from .._batch import Progress
+from ..engine import Progress
 from .._design import load_design
 from .._evaluate import ride_spectra
 from .._outputs import new_run_dir, write_csv, write_json

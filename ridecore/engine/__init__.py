@@ -1,0 +1,52 @@
+"""The evaluation engine: one model contract and one way to run it.
+
+- :class:`RideFunction`: base design + varied parameter names + outputs +
+  speeds and speed policy; ``fn(X (N, D)) -> RowResults`` (Y (N, n_out) and a
+  typed :class:`Failure` or None per row), every row through the batched kernel.
+- :func:`evaluate_batch`: any such callable over a sample, in fixed chunks,
+  sequentially, on joblib's loky processes or on Dask, one BLAS thread per
+  worker, with one resumable :class:`EvaluationStore` and one :class:`Progress`.
+- :class:`VectorFunction`: an analytic function in the same contract.
+"""
+
+from ._backend import WorkerCountWarning, resolve_backend
+from ._failure import FAILURE_KINDS, ROW_ERRORS, Failure, failure_of
+from ._function import (
+    HUNTING,
+    SPEED,
+    SPEED_POLICIES,
+    HuntingSearch,
+    RideFunction,
+    RowResults,
+    VectorFunction,
+    ride_outputs,
+)
+from ._progress import Progress
+from ._run import BACKENDS, CHUNK_SIZE, BatchResult, evaluate_batch, max_workers
+from ._store import EvaluationStore, StoredRow, study_hash
+
+__all__ = [
+    "RideFunction",
+    "VectorFunction",
+    "RowResults",
+    "HuntingSearch",
+    "SPEED",
+    "HUNTING",
+    "SPEED_POLICIES",
+    "ride_outputs",
+    "Failure",
+    "FAILURE_KINDS",
+    "ROW_ERRORS",
+    "failure_of",
+    "evaluate_batch",
+    "BatchResult",
+    "BACKENDS",
+    "CHUNK_SIZE",
+    "max_workers",
+    "EvaluationStore",
+    "StoredRow",
+    "study_hash",
+    "Progress",
+    "resolve_backend",
+    "WorkerCountWarning",
+]

@@ -1,0 +1,245 @@
+"""The one model contract: a sample X (N, D) -> Y (N, n_out) plus typed failures.
+
+:class:`RideFunction` is built from a base design, the names of the varied
+parameters (SI), the outputs wanted, the speeds and the speed policy; called
+with X it evaluates all rows in batched passes (one per speed: one assembly,
+stacked eigen-decompositions, the batch-first metrics kernel) and returns a
+:class:`RowResults`.  The hunting-speed output is found by one batched search
+for all rows (``ridecore.hunting_speeds``).  The pseudo-parameter
+``speed_kmh`` as a column of X sets each row's running speed.
+:class:`VectorFunction` wraps an analytic function (test functions, benchmarks)
+in the same contract.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._design import Design
+from .._validation import ParameterError, check_choice, check_name, check_positive
+from ._failure import ROW_ERRORS, Failure, failure_of
+
+__all__ = ["RideFunction", "VectorFunction", "RowResults", "HuntingSearch", "SPEED", "HUNTING",
+           "ride_outputs", "SPEED_POLICIES"]
+
+#: pseudo-parameter: a column of X that sets each row's running speed, km/h
+SPEED = "speed_kmh"
+#: output: the linear hunting critical speed, km/h (HuntingSearch.v_max_kmh where
+#: the design is stable up to the end of the search: a lower bound)
+HUNTING = "hunting_speed_kmh"
+#: how an output is combined over the speeds
+SPEED_POLICIES = ("mean", "max", "min")
+
+
+def ride_outputs() -> tuple[str, ...]:
+    """Every output a RideFunction can return (RideMetrics.NUMERIC, the working
+    space of each stage, the hunting speed)."""
+    from .._evaluate import RideMetrics
+    from .._stages import WORKING_SPACE_STAGES
+
+    return RideMetrics.NUMERIC + tuple(f"working_space.{s}" for s in WORKING_SPACE_STAGES) + (HUNTING,)
+
+
+@dataclass(frozen=True)
+class RowResults:
+    """Y: (N, n_out) outputs, NaN in a failed row; failures: (N,) Failure or None."""
+
+    Y: np.ndarray
+    failures: tuple[Failure | None, ...]
+
+
+@dataclass(frozen=True)
+class HuntingSearch:
+    """Where the hunting speed is searched (km/h): a sweep v_min..v_max in steps of
+    step_kmh, then bisection to tol_kmh (ridecore.hunting_speeds)."""
+
+    v_min_kmh: float = 20.0
+    v_max_kmh: float = 500.0
+    step_kmh: float = 20.0
+    tol_kmh: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("v_min_kmh", "v_max_kmh", "step_kmh", "tol_kmh"):
+            check_positive(getattr(self, name), f"hunting search {name}", "km/h")
+        if self.v_max_kmh < self.v_min_kmh:
+            raise ParameterError(
+                f"hunting search v_max_kmh: expected >= v_min_kmh {self.v_min_kmh:g} km/h, "
+                f"got {self.v_max_kmh:g} km/h")
+
+
+@dataclass(frozen=True)
+class RideFunction:
+    """X (N, D) SI overrides of ``base`` -> RowResults with Y (N, len(outputs)).
+
+    names: the D varied parameters (design parameter names, or SPEED).
+    outputs: names from :func:`ride_outputs`.  speeds_kmh: evaluate at each of
+    these speeds (default: the base design's speed) and combine by
+    ``speed_policy``: "mean", "max" or "min", for every output or per output
+    ({output: policy}, the others "mean").  track: spectrum name (default the
+    design's).  hunting: the search of the HUNTING output.
+    """
+
+    base: Design
+    names: tuple[str, ...]
+    outputs: tuple[str, ...] = ("a_v",)
+    speeds_kmh: tuple[float, ...] = ()
+    speed_policy: str | Mapping[str, str] = "mean"
+    track: str | None = None
+    hunting: HuntingSearch = field(default_factory=HuntingSearch)
+    n_freq: int | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "names", tuple(self.names))
+        object.__setattr__(self, "outputs", tuple(self.outputs))
+        object.__setattr__(self, "speeds_kmh", tuple(float(check_positive(v, "speeds_kmh", "km/h"))
+                                                     for v in self.speeds_kmh))
+        for n in self.names:
+            if n != SPEED:
+                check_name(n, self.base.parameters)
+        if len(set(self.names)) != len(self.names):
+            raise ParameterError(f"names: expected each parameter once, got {list(self.names)}")
+        valid = ride_outputs()
+        for o in self.outputs:
+            check_name(o, valid, "output")
+        if SPEED in self.names and self.speeds_kmh:
+            raise ParameterError("speeds_kmh: expected none when speed_kmh is a column of X, got "
+                                 f"{list(self.speeds_kmh)}")
+        policy = self.speed_policy
+        for p in (policy.values() if isinstance(policy, Mapping) else (policy,)):
+            check_choice(p, "speed_policy", SPEED_POLICIES)
+        if isinstance(policy, Mapping):
+            for o in policy:
+                check_name(o, self.outputs, "speed_policy output")
+
+    def policy(self, output: str) -> str:
+        p = self.speed_policy
+        return p.get(output, "mean") if isinstance(p, Mapping) else p
+
+    def identity(self) -> dict:
+        """What determines the rows (for the store's hash)."""
+        return {"design": self.base.identity(), "names": list(self.names), "outputs": list(self.outputs),
+                "speeds_kmh": list(self.speeds_kmh),
+                "speed_policy": dict(self.speed_policy) if isinstance(self.speed_policy, Mapping)
+                else self.speed_policy, "track": self.track, "hunting": vars(self.hunting),
+                "n_freq": self.n_freq}
+
+    def __call__(self, X) -> RowResults:
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if X.shape[1] != len(self.names):
+            raise ParameterError(f"X: expected {len(self.names)} columns (one per parameter), got shape {X.shape}")
+        N = X.shape[0]
+        Y = np.full((N, len(self.outputs)), np.nan)
+        fails: list[Failure | None] = [None] * N
+        metric_cols = [j for j, o in enumerate(self.outputs) if o != HUNTING]
+        par = [j for j, n in enumerate(self.names) if n != SPEED]
+        par_names = tuple(self.names[j] for j in par)
+        sp_col = self.names.index(SPEED) if SPEED in self.names else None
+        if sp_col is not None:
+            bad = ~(np.isfinite(X[:, sp_col]) & (X[:, sp_col] > 0))
+            for i in np.flatnonzero(bad):
+                fails[i] = Failure("invalid", f"speed_kmh: expected a positive speed in km/h, got {X[i, sp_col]!r}")
+        if metric_cols:
+            self._metrics(X, par, par_names, sp_col, metric_cols, Y, fails)
+        if HUNTING in self.outputs:
+            self._hunting(X[:, par], par_names, self.outputs.index(HUNTING), Y, fails)
+        for i, f in enumerate(fails):
+            if f is not None:
+                Y[i] = np.nan
+        return RowResults(Y, tuple(fails))
+
+    # -- the metrics, batched per speed --------------------------------------------
+    def _metrics(self, X, par, par_names, sp_col, cols, Y, fails) -> None:
+        from .._evaluate import WorkingSpaceWarning, evaluate_rows
+
+        live = np.array([f is None for f in fails])
+        if sp_col is None:
+            groups = [(s, np.flatnonzero(live)) for s in (self.speeds_kmh or (None,))]
+        else:  # one batched pass per distinct speed
+            speeds = X[:, sp_col]
+            groups = [(float(v), np.flatnonzero(live & (speeds == v))) for v in np.unique(speeds[live])]
+        per_row: dict[int, list] = {}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", WorkingSpaceWarning)  # the ratios are outputs
+            for speed, rows in groups:
+                if rows.size == 0:
+                    continue
+                try:
+                    res = evaluate_rows(self.base, par_names, X[np.ix_(rows, par)], speed, self.track,
+                                        **({} if self.n_freq is None else {"n_freq": self.n_freq}))
+                except ROW_ERRORS as err:  # a failure of the whole pass (e.g. the track)
+                    res = [err] * rows.size
+                for i, r in zip(rows, res):
+                    per_row.setdefault(int(i), []).append(r)
+        outs = [self.outputs[j] for j in cols]
+        for i, results in per_row.items():
+            err = next((r for r in results if isinstance(r, BaseException)), None)
+            if err is not None:
+                fails[i] = failure_of(err)
+                continue
+            for j, o in zip(cols, outs):
+                vals = [r.value(o) for r in results]
+                p = self.policy(o)
+                Y[i, j] = float(np.mean(vals)) if p == "mean" else float(max(vals) if p == "max" else min(vals))
+
+    # -- the hunting speed, one batched search -------------------------------------
+    def _hunting(self, Xp, par_names, col, Y, fails) -> None:
+        from .._model import GEOMETRY_PARAMETERS
+        from .._modes import hunting_speeds
+
+        h = self.hunting
+        kw = dict(v_min_kmh=h.v_min_kmh, v_max_kmh=h.v_max_kmh, step_kmh=h.step_kmh, tol_kmh=h.tol_kmh)
+        rows = np.array([i for i, f in enumerate(fails) if f is None], dtype=int)
+        if rows.size == 0:
+            return
+        if set(par_names) & set(GEOMETRY_PARAMETERS):  # a basis per geometry: one search per row
+            for i in rows:
+                try:
+                    d = self.base.with_overrides(dict(zip(par_names, map(float, Xp[i]))), source="batch override")
+                    v = float(hunting_speeds(d, **kw).speed_kmh[0])
+                    Y[i, col] = h.v_max_kmh if math.isnan(v) else v
+                except ROW_ERRORS as err:
+                    fails[i] = failure_of(err)
+            return
+        ov = {n: Xp[rows, j] for j, n in enumerate(par_names)} or None
+        try:
+            v = hunting_speeds(self.base, ov, **kw).speed_kmh
+            if ov is None:
+                v = np.repeat(v, rows.size)
+        except ROW_ERRORS as err:
+            for i in rows:
+                fails[i] = failure_of(err)
+            return
+        Y[rows, col] = np.where(np.isnan(v), h.v_max_kmh, v)
+
+
+@dataclass(frozen=True)
+class VectorFunction:
+    """An analytic model in the engine's contract: ``func(x (D,)) -> float or (n_out,)``
+    per row, or ``func(X (N, D)) -> (N,) or (N, n_out)`` with ``vectorized=True``
+    (SALib test functions, benchmarks).  A RideCoreError of a row fails that row."""
+
+    func: Callable
+    names: tuple[str, ...]
+    outputs: tuple[str, ...] = ("y",)
+    vectorized: bool = False
+
+    def __call__(self, X) -> RowResults:
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        n_out = len(self.outputs)
+        if self.vectorized:
+            Y = np.asarray(self.func(X), dtype=float).reshape(X.shape[0], n_out)
+            return RowResults(Y, (None,) * X.shape[0])
+        Y = np.full((X.shape[0], n_out), np.nan)
+        fails: list[Failure | None] = []
+        for i, x in enumerate(X):
+            try:
+                Y[i] = np.asarray(self.func(x), dtype=float).reshape(n_out)
+                fails.append(None)
+            except ROW_ERRORS as err:
+                fails.append(failure_of(err))
+        return RowResults(Y, tuple(fails))

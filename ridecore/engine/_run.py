@@ -1,0 +1,227 @@
+"""The one engine: a sample X (N, D) through a model callable, in fixed chunks.
+
+The model is any callable ``fn(X_chunk) -> RowResults`` with an ``outputs``
+attribute (a :class:`~ridecore.engine.RideFunction`, or an analytic function
+wrapped by :class:`~ridecore.engine.VectorFunction`), as SALib and pymoo take
+their models.  Chunks are the fixed blocks [k c, (k+1) c) of the row range, each
+evaluated in one call with one BLAS thread (threadpoolctl), sequentially, by
+joblib's loky processes or by a dask.distributed cluster through joblib's dask
+backend.  The same rows share a chunk for 1 or 2 workers and after a resume,
+so results are bit-identical.  Rows come back in input order; a row that fails
+carries its :class:`~ridecore.engine.Failure` and never stops the batch.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import ParameterError, check_choice
+from ._failure import FAILURE_KINDS
+from ._progress import Progress
+from ._store import EvaluationStore
+
+__all__ = ["BatchResult", "evaluate_batch", "BACKENDS", "CHUNK_SIZE"]
+
+BACKENDS = ("loky", "sequential", "dask")
+#: rows per chunk.  A chunk is one batched pass (one assembly, stacked eigen-
+#: decompositions, metrics as matrix products over the chunk), which amortises the
+#: per-design Python work; 16 rows take ~30 ms on the paper design, so loky's ~1 ms
+#: dispatch stays small and progress stays frequent.  Fixed, not derived from the
+#: worker count: the same rows share a chunk whatever the workers and after a
+#: resume (batched products may round differently from chunk to chunk at the last bit)
+CHUNK_SIZE = 16
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    """Y: (N, n_out) float, NaN where a row failed; ok: (N,) bool;
+    errors: (N,) "kind: reason" or None; outputs, names: column and parameter
+    names; n_computed: rows computed in this call (the rest came from the store);
+    n_rejected: stored lines that failed validation (recomputed); elapsed_s: wall
+    time of this call, s."""
+
+    Y: np.ndarray
+    ok: np.ndarray
+    errors: tuple[str | None, ...]
+    outputs: tuple[str, ...]
+    names: tuple[str, ...]
+    n_computed: int
+    elapsed_s: float
+    n_rejected: int = 0
+
+    @property
+    def n_failed(self) -> int:
+        return int((~self.ok).sum())
+
+    def failure_counts(self) -> dict[str, int]:
+        """{failure kind: rows} of the failed rows (kinds in FAILURE_KINDS order)."""
+        counts: dict[str, int] = {}
+        for e, ok in zip(self.errors, self.ok):
+            if not ok:
+                kind = e.split(":", 1)[0] if e else "non-finite"
+                counts[kind] = counts.get(kind, 0) + 1
+        order = {k: i for i, k in enumerate(FAILURE_KINDS)}
+        return dict(sorted(counts.items(), key=lambda kv: order.get(kv[0], len(order))))
+
+    def summary(self) -> str:
+        rate = self.n_computed / self.elapsed_s if self.elapsed_s > 0 else float("inf")
+        line = (
+            f"{self.Y.shape[0]} evaluations ({self.n_computed} computed, "
+            f"{self.Y.shape[0] - self.n_computed} from store) in {self.elapsed_s:.1f} s, "
+            f"{rate:.1f} evaluations/s"
+        )
+        if self.n_rejected:
+            line += f"; {self.n_rejected} stored lines rejected and recomputed"
+        if self.n_failed:
+            line += f"; {self.n_failed} failed (" + ", ".join(
+                f"{n} {k}" for k, n in self.failure_counts().items()) + ")"
+        return line
+
+
+def _chunks(idx: np.ndarray, chunk_size: int) -> list[np.ndarray]:
+    """The rows ``idx`` grouped by the fixed blocks [k c, (k+1) c) of the row range."""
+    if idx.size == 0:
+        return []
+    group = idx // chunk_size
+    return np.split(idx, np.flatnonzero(np.diff(group)) + 1)
+
+
+def _run_chunk(fn, rows_x):
+    """fn(rows_x) with one BLAS thread; returns (Y, errors as strings)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        res = fn(np.asarray(rows_x, dtype=float))
+    return np.asarray(res.Y, dtype=float), [None if f is None else str(f) for f in res.failures]
+
+
+def max_workers() -> int:
+    """Cores this process may use (the cap on n_jobs)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+def evaluate_batch(
+    fn,
+    X,
+    *,
+    n_jobs: int = 2,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    chunk_size: int | None = None,
+    store: EvaluationStore | None = None,
+    progress: bool | Progress = True,
+    row_offset: int = 0,
+) -> BatchResult:
+    """Evaluate every row of X (N, D) with the model callable ``fn``.
+
+    fn: ``fn(X_chunk (n, D)) -> RowResults`` (Y (n, n_out), failures (n,)) with
+    attributes ``outputs`` (and ``names``, D of them, if it has names).
+    backend: "loky" (processes, n_jobs workers), "sequential" (in process) or
+    "dask" (joblib's dask backend on the cluster at ``scheduler``, or a new
+    LocalCluster of n_jobs workers).  store: rows already in it (same x, bit for
+    bit) are reused by whole chunks, the others appended as they finish;
+    row_offset: index of X[0] in the store (a batch that grows batch by batch,
+    as an optimiser's).  progress: a bar on stderr (or a Progress to advance).
+    Returns a BatchResult with rows in input order.
+    """
+    check_choice(backend, "backend", BACKENDS)
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    names = tuple(getattr(fn, "names", ()))
+    outputs = tuple(fn.outputs)
+    if names and X.shape[1] != len(names):
+        raise ParameterError(f"X: expected {len(names)} columns (one per parameter), got shape {X.shape}")
+    if int(n_jobs) < 1:
+        raise ParameterError(f"n_jobs: expected at least 1 worker, got {n_jobs}")
+    c = CHUNK_SIZE if chunk_size is None else int(chunk_size)
+    if c < 1:
+        raise ParameterError(f"chunk_size: expected at least 1 row per chunk, got {chunk_size}")
+    N = X.shape[0]
+    Y = np.full((N, len(outputs)), np.nan)
+    errors: list[str | None] = [None] * N
+    stored = store.load() if store is not None else {}
+    n_rejected = store.n_rejected if store is not None else 0
+    have = np.zeros(N, dtype=bool)
+    for i in range(N):
+        r = stored.get(row_offset + i)
+        if r is not None and r.x.shape == X[i].shape and r.x.tobytes() == X[i].tobytes():
+            have[i] = True
+        elif r is not None:
+            n_rejected += 1  # a row that is not the one asked for: recompute it
+    # reuse whole chunks only: a chunk evaluated in one pass rounds as one
+    blocks = np.arange(N) // c
+    whole = np.array([have[blocks == b].all() for b in range(int(blocks.max()) + 1)]) if N else np.zeros(0, bool)
+    reuse = whole[blocks] if N else have
+    for i in np.flatnonzero(reuse):
+        r = stored[row_offset + i]
+        Y[i], errors[i] = r.y, r.error
+    todo = np.flatnonzero(~reuse)
+    bar = progress if isinstance(progress, Progress) else Progress(N, enabled=bool(progress), done=N - todo.size)
+    if isinstance(progress, Progress):
+        bar.update(N - todo.size)
+    t0 = time.perf_counter()
+    fh = store.open_for_append() if store is not None and todo.size else None
+    try:
+        for rows, (ys, errs) in _dispatch(fn, X, _chunks(todo, c), n_jobs, backend, scheduler):
+            Y[rows] = ys
+            for i, e in zip(rows, errs):
+                errors[i] = e
+            if fh is not None:
+                EvaluationStore.append(fh, rows + row_offset, X[rows], ys, errs)
+            bar.update(len(rows))
+    finally:
+        if fh is not None:
+            store.close(fh)
+    elapsed = time.perf_counter() - t0
+    ok = np.array([e is None for e in errors], dtype=bool) & np.all(np.isfinite(Y), axis=1)
+    return BatchResult(Y, ok, tuple(errors), outputs, names, int(todo.size), elapsed, n_rejected)
+
+
+def _dispatch(fn, X, chunks, n_jobs, backend, scheduler):
+    """Yield (rows, (ys, errs)) per chunk, in chunk order."""
+    if not chunks:
+        return
+    if backend == "sequential" or (backend == "loky" and (int(n_jobs) == 1 or len(chunks) == 1)):
+        for rows in chunks:
+            yield rows, _run_chunk(fn, X[rows])
+        return
+    from joblib import Parallel, delayed, parallel_config
+
+    tasks = (delayed(_run_chunk)(fn, X[rows]) for rows in chunks)
+    if backend == "loky":
+        with parallel_config(backend="loky", n_jobs=min(int(n_jobs), len(chunks)), inner_max_num_threads=1):
+            yield from zip(chunks, Parallel(return_as="generator")(tasks))
+        return
+    client, cluster = _dask_client(scheduler, n_jobs)
+    try:
+        with parallel_config(backend="dask"):
+            yield from zip(chunks, Parallel(return_as="generator")(tasks))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _dask_client(scheduler: str | None, n_jobs: int):
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise ParameterError(
+            "backend 'dask': expected dask.distributed installed (pip install 'ridecore[dask]'), "
+            "got ImportError"
+        ) from None
+    if scheduler:
+        return Client(scheduler, timeout="10s"), None
+    cluster = LocalCluster(
+        n_workers=int(n_jobs), threads_per_worker=1, processes=True,
+        host="127.0.0.1", dashboard_address=None,
+    )
+    return Client(cluster), cluster
+
+

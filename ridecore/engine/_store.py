@@ -1,0 +1,179 @@
+"""The one resumable store of evaluated rows: append-only JSON lines, validated on read.
+
+Line 1 is a header ``{"hash": ..., "names": [...], "outputs": [...]}``; each
+further line ``{"row": i, "x": [...], "y": [...], "error": null|"kind: reason"}``
+(floats round-trip exactly through JSON; a non-finite y is stored as null).
+Every chunk is flushed and fsync'ed as it arrives, so a run killed part-way
+loses at most the chunks in flight; a cut last line is ignored and trimmed.
+On resume a row is reused only if it is well formed and its x equals, bit for
+bit, the row the caller asks for; the engine reuses whole chunks only, so a
+resumed batch is bit-identical to an uninterrupted one.  A lock file keeps a
+second writer out of the same store.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._validation import ParameterError
+
+__all__ = ["EvaluationStore", "StoredRow", "study_hash"]
+
+
+def study_hash(payload: Mapping) -> str:
+    """Stable short hash (16 hex digits) of a JSON-serialisable description of a batch."""
+    text = json.dumps(payload, sort_keys=True, default=_json_default)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(type(o).__name__)
+
+
+@dataclass(frozen=True)
+class StoredRow:
+    """One stored row: x (D,) SI, y (n_out,) NaN where not finite, error or None."""
+
+    x: np.ndarray
+    y: np.ndarray
+    error: str | None
+
+
+def _finite_or_none(v):
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+class EvaluationStore:
+    """Append-only JSON-lines store of the rows of one batch (keyed by ``key``).
+
+    names, outputs: the parameter and output names (every row must match them).
+    ``n_rejected`` counts the malformed or duplicated lines of the last load.
+    """
+
+    def __init__(self, path: str | Path, key: str, outputs: Sequence[str], names: Sequence[str] = ()):
+        self.path = Path(path)
+        self.key = key
+        self.outputs = tuple(outputs)
+        self.names = tuple(names)
+        self.n_rejected = 0
+        self._lock = None
+
+    # -- reading -------------------------------------------------------------------
+    def load(self) -> dict[int, StoredRow]:
+        """{row: StoredRow} of every well-formed line; raises ParameterError when the
+        store belongs to another batch (its hash differs)."""
+        self.n_rejected = 0
+        if not self.path.exists():
+            return {}
+        if not self.path.is_file():
+            raise ParameterError(f"evaluation store {self.path}: expected a regular file, got something else")
+        lines = self.path.read_text(errors="replace").splitlines()
+        if not lines:
+            return {}
+        try:
+            head = json.loads(lines[0])
+        except json.JSONDecodeError:
+            head = None
+        if not isinstance(head, dict) or "hash" not in head:
+            raise ParameterError(
+                f"evaluation store {self.path}: expected a header line with the study hash, got "
+                f"{lines[0][:60]!r} (not a store of this program; use a new output folder)")
+        if head.get("hash") != self.key:
+            raise ParameterError(
+                f"evaluation store {self.path}: expected study hash {self.key}, got "
+                f"{head.get('hash')} (the study changed; use a new output folder)")
+        done: dict[int, StoredRow] = {}
+        for line in lines[1:]:
+            row = self._parse(line)
+            if row is None or row[0] in done:
+                self.n_rejected += 1
+                continue
+            done[row[0]] = row[1]
+        return done
+
+    def _parse(self, line: str) -> tuple[int, StoredRow] | None:
+        try:
+            rec = json.loads(line)
+        except json.JSONDecodeError:
+            return None  # a line cut by an interruption, or garbage
+        if not isinstance(rec, dict):
+            return None
+        i, x, y, e = rec.get("row"), rec.get("x"), rec.get("y"), rec.get("error")
+        if not isinstance(i, int) or isinstance(i, bool) or i < 0:
+            return None
+        if not (isinstance(x, list) and isinstance(y, list) and len(y) == len(self.outputs)):
+            return None
+        if self.names and len(x) != len(self.names):
+            return None
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in x):
+            return None
+        if not all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in y):
+            return None
+        if e is not None and not isinstance(e, str):
+            return None
+        return i, StoredRow(np.array(x, dtype=float), np.array([math.nan if v is None else v for v in y],
+                                                               dtype=float), e)
+
+    # -- writing -------------------------------------------------------------------
+    def open_for_append(self):
+        """Lock the store and open it for appending (writing the header if new)."""
+        self._acquire()
+        new = not self.path.exists() or self.path.stat().st_size == 0
+        if not new:
+            # a kill mid-write leaves a partial last line: cut back to the last newline
+            with self.path.open("rb+") as raw:
+                data = raw.read()
+                end = data.rfind(b"\n") + 1
+                if end < len(data):
+                    raw.truncate(end)
+            new = end == 0
+        fh = self.path.open("a")
+        if new:
+            fh.write(json.dumps({"hash": self.key, "names": list(self.names),
+                                 "outputs": list(self.outputs)}) + "\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        return fh
+
+    def close(self, fh) -> None:
+        fh.close()
+        self._release()
+
+    @staticmethod
+    def append(fh, rows: Sequence[int], xs, ys, errs: Sequence[str | None]) -> None:
+        for i, x, y, e in zip(rows, xs, ys, errs):
+            fh.write(json.dumps({"row": int(i), "x": [float(v) for v in x],
+                                 "y": [_finite_or_none(v) for v in y], "error": e}) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+    def _acquire(self) -> None:
+        import fcntl
+
+        lock = self.path.with_name(self.path.name + ".lock").open("w")
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            lock.close()
+            raise ParameterError(
+                f"evaluation store {self.path}: expected no other run writing to it, got a lock held "
+                "by another process (wait for it to finish)") from None
+        self._lock = lock
+
+    def _release(self) -> None:
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
