@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from ridecore.cli import SUBCOMMAND_MODULES, main
+from ridecore.cli import main, subcommand_modules
 
 REQUIRED_KEYS = {
     "a_wz", "a_wy", "a_v", "axis_factors", "comfort", "vsth_peak_hz", "vsth_peak",
@@ -16,7 +16,11 @@ REQUIRED_KEYS = {
 
 
 def test_every_subcommand_module_exists():
-    for name in SUBCOMMAND_MODULES:
+    names = subcommand_modules()
+    # ridecore's own four and the three that studies and optimise register as entry points
+    assert {"studies._cli_sensitivity", "studies._cli_sweep", "optimise._cli"} <= set(names)
+    assert len(names) == 7
+    for name in names:
         mod = importlib.import_module(name)
         assert mod.NAME and callable(mod.run) and callable(mod.add_arguments)
 

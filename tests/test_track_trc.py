@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 
@@ -204,10 +203,8 @@ def test_shipped_sample(tmp_path):
 def ride_main(monkeypatch):
     from ridecore import cli
 
-    # Other subcommand modules may not exist yet in this checkout; `ride psd` must be
-    # testable on its own.
-    present = tuple(m for m in cli.SUBCOMMAND_MODULES if importlib.util.find_spec(m) is not None)
-    monkeypatch.setattr(cli, "SUBCOMMAND_MODULES", present)
+    # `ride psd` must be testable on its own: only ridecore's own subcommands
+    monkeypatch.setattr(cli, "subcommand_modules", lambda: cli.OWN_MODULES)
     return cli.main
 
 

@@ -1,9 +1,10 @@
 """The ``ride`` command line: ``main(argv=None) -> int``.
 
 Each subcommand lives in its own module exposing ``NAME``, ``HELP``,
-``add_arguments(parser)`` and ``run(args) -> int``.  Subcommands from
-``studies`` and ``optimise`` are imported here lazily (inside ``main``) so that
-``ridecore`` never imports those packages at module level.
+``add_arguments(parser)`` and ``run(args) -> int``.  ridecore's own are listed
+here; the packages above it (``studies``, ``optimise``) contribute theirs through
+the ``ridecore.commands`` entry points of their distribution (pyproject.toml), so
+ridecore never names or imports them (the layer rule, tests/test_layers.py).
 """
 
 from __future__ import annotations
@@ -14,18 +15,25 @@ import sys
 
 from .._validation import RideCoreError
 
-__all__ = ["main", "SUBCOMMAND_MODULES"]
+__all__ = ["main", "OWN_MODULES", "ENTRY_POINT_GROUP", "subcommand_modules"]
 
-#: modules providing a subcommand, in the order ``ride --help`` lists them
-SUBCOMMAND_MODULES = (
+#: ridecore's own subcommand modules
+OWN_MODULES = (
     "ridecore.cli._run",
     "ridecore.cli._psd",
-    "studies._cli_sensitivity",
-    "studies._cli_sweep",
-    "optimise._cli",
     "ridecore.cli._compare",
     "ridecore.cli._simulate",
 )
+#: the entry-point group through which other packages add subcommands
+ENTRY_POINT_GROUP = "ridecore.commands"
+
+
+def subcommand_modules() -> tuple[str, ...]:
+    """Every subcommand module: ridecore's own, then the registered ones."""
+    from importlib.metadata import entry_points
+
+    extra = tuple(ep.value for ep in entry_points(group=ENTRY_POINT_GROUP))
+    return OWN_MODULES + tuple(m for m in extra if m not in OWN_MODULES)
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -36,13 +44,13 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for modname in SUBCOMMAND_MODULES:
+    for modname in subcommand_modules():
         try:
             mod = importlib.import_module(modname)
         except ModuleNotFoundError as err:
             if err.name != modname:
                 raise
-            continue  # not installed in this checkout; tests/test_cli.py checks all are present
+            continue  # registered but not importable here; tests/test_cli.py checks all are present
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
