@@ -1,0 +1,70 @@
+"""Optimiser candidates: one at a time (the former per-row path) against the engine's
+batched RideFunction, in the same process, on the suspension preset.
+
+Run:  python benchmarks/candidates.py [--n 32] [--repeat 3]
+
+Baseline per candidate: ``ridecore.evaluate`` at each objective speed plus
+``ridecore.hunting_speed`` over the problem's window (what the optimisers ran
+before the one-engine change).  Batched: ``Problem.model_function()`` on all
+candidates at once (one batched metrics pass per speed, one batched hunting
+search).  Prints ms per candidate and their ratio, and the largest relative
+difference of the rows (equal physics: ~1e-11).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--n", type=int, default=32)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args(argv)
+    from threadpoolctl import threadpool_limits
+
+    import optimise
+    import ridecore
+
+    p = optimise.load_problem("suspension")
+    X = p.to_x(np.random.default_rng(1).random((args.n, p.dim)))
+    fn = p.model_function()
+    h = p.hunting
+    speeds = p.objective.speeds_kmh or (p.base.settings.speed_kmh,)
+
+    def one(x):
+        d = p.base.with_overrides(dict(zip(p.names, map(float, x))))
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ridecore.WorkingSpaceWarning)
+                ms = [ridecore.evaluate(d, speed_kmh=v) for v in speeds]
+        except ridecore.RideCoreError:
+            return None
+        r = ridecore.hunting_speed(d, v_min_kmh=h.required_kmh - h.span_kmh, v_max_kmh=h.required_kmh + h.span_kmh,
+                                   step_kmh=h.span_kmh, tol_kmh=h.tol_kmh)
+        return np.mean([m.a_v for m in ms]), r.speed_kmh
+
+    t_one, t_batch = [], []
+    with threadpool_limits(limits=1):
+        for _ in range(args.repeat):  # interleaved: the VM's speed drifts
+            t0 = time.perf_counter()
+            rows = [one(x) for x in X]
+            t_one.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            res = fn(X)
+            t_batch.append(time.perf_counter() - t0)
+    col = {o: j for j, o in enumerate(p.outputs)}
+    diff = max(abs(res.Y[i, col["a_v"]] - r[0]) / r[0] for i, r in enumerate(rows) if r is not None)
+    a, b = min(t_one) / args.n * 1e3, min(t_batch) / args.n * 1e3
+    print(f"suspension preset, {args.n} candidates, one BLAS thread, best of {args.repeat}")
+    print(f"one at a time: {a:.2f} ms/candidate; batched RideFunction: {b:.2f} ms/candidate; ratio {a / b:.2f}x")
+    print(f"largest relative difference of a_v: {diff:.1e}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
