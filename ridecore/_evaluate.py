@@ -176,7 +176,9 @@ class _Quadrature:
 @functools.lru_cache(maxsize=32)
 def _band_weights(name: str, f_key) -> np.ndarray:
     """|W| at the nominal band centres (ISO 2631-1 Table 3 convention), cached."""
-    return iso2631.band_weights(name, iso2631.third_octave_bands(f_key[0], f_key[1]))
+    w = iso2631.band_weights(name, iso2631.third_octave_bands(f_key[0], f_key[1]))
+    w.flags.writeable = False  # cached: a caller's in-place edit must not reach later results
+    return w
 
 
 @functools.lru_cache(maxsize=32)
@@ -193,7 +195,11 @@ def _quadrature(f_key) -> _Quadrature:
     if f.size <= QUADRATURE_WEIGHTS_MAX_N:
         band_matrix = np.ascontiguousarray(iso2631.band_mean_square(f, np.eye(f.size), bands).T)
     wq = {w: comfort * np.abs(iso2631.weighting(w, f)) ** 2 for w in ("Wk", "Wd", "Wb")}
-    return _Quadrature(f, bands, n_low, band_matrix, comfort, full, wq, (2 * np.pi * f) ** 4)
+    w4 = (2 * np.pi * f) ** 4
+    for a in (comfort, full, w4, band_matrix, *wq.values()):  # cached: read-only
+        if a is not None:
+            a.flags.writeable = False
+    return _Quadrature(f, bands, n_low, band_matrix, comfort, full, wq, w4)
 
 
 @functools.lru_cache(maxsize=64)
@@ -213,7 +219,9 @@ def _rigid_seat_frf(human_values: tuple, f_key) -> np.ndarray:
     on the human parameter values (most studies do not vary them)."""
     f = frequency_grid(*f_key)
     human = build_human_model(dict(human_values), inputs="separate")
-    return frf(human, f, ["head_z"]).H[:, 0, :]
+    H = np.array(frf(human, f, ["head_z"]).H[:, 0, :])
+    H.flags.writeable = False  # cached
+    return H
 
 
 @functools.lru_cache(maxsize=1)

@@ -314,3 +314,20 @@ def test_scaling_the_wk_weights_in_place_leaves_a_later_a_wz_alone():
               iso2631.band_weights("Wk", iso2631.third_octave_bands(1.0, 80.0))):
         w *= 2  # fresh arrays: allowed, and private to this caller
     assert f"{ridecore.evaluate(ridecore.load_design('paper')).a_wz:.4g}" == f"{PAPER_A_WZ:.4g}"
+
+
+def test_cached_band_weights_and_quadrature_are_read_only(paper):
+    """The reported bug: scaling the cached Wk band weights in place doubled every
+    later a_wz (0.1492 -> 0.2984).  The cached arrays now refuse the write."""
+    import ridecore
+    from ridecore import _evaluate as E
+
+    s = paper.settings
+    key = (s.f_min_hz, s.f_max_hz, 300)
+    with pytest.raises(ValueError):
+        E._band_weights("Wk", key[:2])[...] *= 2
+    Q = E._quadrature(key)
+    for a in (Q.comfort, Q.full, Q.w4, Q.wq["Wk"]):
+        with pytest.raises(ValueError):
+            a *= 2
+    assert ridecore.evaluate(paper).a_wz == pytest.approx(0.149203, rel=1e-5)

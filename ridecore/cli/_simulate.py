@@ -19,11 +19,11 @@ import sys
 
 import numpy as np
 
-from ..engine import Progress
 from .._design import load_design
 from .._evaluate import ride_spectra
 from .._outputs import new_run_dir, write_csv, write_json
 from .._validation import check_choice, check_nonnegative, check_positive
+from ..engine import Progress
 from ..timedomain._filters import digital_weighting
 from ..timedomain._metrics import DEFAULT_RECORD_S, compare_routes, welch_psd
 from ..timedomain._piecewise import REFERENCES, STAGES
