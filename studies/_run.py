@@ -19,7 +19,15 @@ from pathlib import Path
 import numpy as np
 
 from ridecore import DEFAULT_OUT, ParameterError
-from ridecore.engine import BatchResult, EvaluationStore, RideFunction, VectorFunction, evaluate_batch, study_hash
+from ridecore.engine import (
+    BatchResult,
+    EvaluationStore,
+    RideFunction,
+    VectorFunction,
+    evaluate_batch,
+    failure_counts,
+    study_hash,
+)
 
 from ._convergence import Convergence, convergence
 from ._methods import OutputIndices, analyse
@@ -90,7 +98,7 @@ class StudyResult:
             "convergence": self.convergence.to_dict(),
             "evaluations": self.n_evaluations,
             "failed": self.n_failed,
-            "failures": _failure_counts(self.errors, self.Y),
+            "failures": failure_counts(self.errors, self.Y),
             "summary": self.summary(),
             "warnings": list(self.warnings),
         }
@@ -106,16 +114,6 @@ def _failure_policy(method: str) -> str:
         "morris": "Morris trajectories holding them dropped",
         "efast": "filled by interpolation along the search curve",
     }.get(method, "rows dropped")
-
-
-def _failure_counts(errors, Y) -> dict[str, int]:
-    out: dict[str, int] = {}
-    for i, e in enumerate(errors):
-        if e is None and np.all(np.isfinite(Y[i])):
-            continue
-        key = (e or "non-finite output").split(":")[0]
-        out[key] = out.get(key, 0) + 1
-    return out
 
 
 def analyse_study(study: Study, X, Y, *, key: str = "", errors: Sequence[str | None] = (),

@@ -22,7 +22,7 @@ from ._function import (
     ride_outputs,
 )
 from ._progress import Progress
-from ._run import BACKENDS, CHUNK_SIZE, BatchResult, evaluate_batch, max_workers
+from ._run import BACKENDS, CHUNK_SIZE, BatchResult, evaluate_batch, failure_counts, max_workers
 from ._store import EvaluationStore, StoredRow, study_hash
 
 __all__ = [
@@ -40,6 +40,7 @@ __all__ = [
     "failure_of",
     "evaluate_batch",
     "BatchResult",
+    "failure_counts",
     "BACKENDS",
     "CHUNK_SIZE",
     "max_workers",

@@ -24,7 +24,7 @@ from ._failure import FAILURE_KINDS
 from ._progress import Progress
 from ._store import EvaluationStore
 
-__all__ = ["BatchResult", "evaluate_batch", "BACKENDS", "CHUNK_SIZE"]
+__all__ = ["BatchResult", "evaluate_batch", "failure_counts", "BACKENDS", "CHUNK_SIZE"]
 
 BACKENDS = ("loky", "sequential", "dask")
 #: rows per chunk.  A chunk is one batched pass (one assembly, stacked eigen-
@@ -58,14 +58,8 @@ class BatchResult:
         return int((~self.ok).sum())
 
     def failure_counts(self) -> dict[str, int]:
-        """{failure kind: rows} of the failed rows (kinds in FAILURE_KINDS order)."""
-        counts: dict[str, int] = {}
-        for e, ok in zip(self.errors, self.ok):
-            if not ok:
-                kind = e.split(":", 1)[0] if e else "non-finite"
-                counts[kind] = counts.get(kind, 0) + 1
-        order = {k: i for i, k in enumerate(FAILURE_KINDS)}
-        return dict(sorted(counts.items(), key=lambda kv: order.get(kv[0], len(order))))
+        """{failure kind: rows} of the failed rows (see :func:`failure_counts`)."""
+        return failure_counts(self.errors, self.Y)
 
     def summary(self) -> str:
         rate = self.n_computed / self.elapsed_s if self.elapsed_s > 0 else float("inf")
@@ -80,6 +74,19 @@ class BatchResult:
             line += f"; {self.n_failed} failed (" + ", ".join(
                 f"{n} {k}" for k, n in self.failure_counts().items()) + ")"
         return line
+
+
+def failure_counts(errors, Y) -> dict[str, int]:
+    """{failure kind: rows} of the rows that failed (an error "kind: reason") or gave a
+    non-finite output ("non-finite output"), kinds in FAILURE_KINDS order."""
+    counts: dict[str, int] = {}
+    for e, y in zip(errors, np.asarray(Y, dtype=float)):
+        if e is None and np.all(np.isfinite(y)):
+            continue
+        kind = (e or "non-finite output").split(":", 1)[0]
+        counts[kind] = counts.get(kind, 0) + 1
+    order = {k: i for i, k in enumerate(FAILURE_KINDS)}
+    return dict(sorted(counts.items(), key=lambda kv: order.get(kv[0], len(order))))
 
 
 def _chunks(idx: np.ndarray, chunk_size: int) -> list[np.ndarray]:
@@ -154,10 +161,9 @@ def evaluate_batch(
             have[i] = True
         elif r is not None:
             n_rejected += 1  # a row that is not the one asked for: recompute it
-    # reuse whole chunks only: a chunk evaluated in one pass rounds as one
-    blocks = np.arange(N) // c
-    whole = np.array([have[blocks == b].all() for b in range(int(blocks.max()) + 1)]) if N else np.zeros(0, bool)
-    reuse = whole[blocks] if N else have
+    # reuse whole chunks only (a chunk evaluated in one pass rounds as one): a chunk
+    # is whole when every row of its block [k c, (k+1) c) is stored
+    reuse = np.repeat(np.logical_and.reduceat(have, np.arange(0, N, c)), c)[:N] if N else have
     for i in np.flatnonzero(reuse):
         r = stored[row_offset + i]
         Y[i], errors[i] = r.y, r.error
