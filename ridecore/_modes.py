@@ -159,6 +159,18 @@ def _margins(design, overrides, speeds_kmh: np.ndarray, seen: dict) -> tuple[np.
     return best.real - instability_threshold(scale), best
 
 
+def check_search(v_min_kmh, v_max_kmh, step_kmh, tol_kmh, what: str = "") -> None:
+    """The window of a hunting search: every speed positive (km/h), v_max >= v_min."""
+    from ._validation import ParameterError, check_positive
+
+    for v, name in ((v_min_kmh, "v_min_kmh"), (v_max_kmh, "v_max_kmh"), (step_kmh, "step_kmh"),
+                    (tol_kmh, "tol_kmh")):
+        check_positive(v, f"{what}{name}", "km/h")
+    if v_max_kmh < v_min_kmh:
+        raise ParameterError(
+            f"{what}v_max_kmh: expected >= v_min_kmh {v_min_kmh:g} km/h, got {v_max_kmh:g} km/h")
+
+
 @dataclass(frozen=True)
 class HuntingSpeeds:
     """Hunting critical speeds of B designs: speed_kmh (B,) km/h, NaN where the
@@ -187,13 +199,7 @@ def hunting_speeds(
     unstable interval to tol_kmh (the result is the unstable end, rounded to
     0.01 km/h); the designs of the batch are solved together at one speed each.
     """
-    from ._validation import ParameterError, check_positive
-
-    for v, what in ((v_min_kmh, "v_min_kmh"), (v_max_kmh, "v_max_kmh"), (step_kmh, "step_kmh"),
-                    (tol_kmh, "tol_kmh")):
-        check_positive(v, what, "km/h")
-    if v_max_kmh < v_min_kmh:
-        raise ParameterError(f"v_max_kmh: expected >= v_min_kmh {v_min_kmh:g} km/h, got {v_max_kmh:g} km/h")
+    check_search(v_min_kmh, v_max_kmh, step_kmh, tol_kmh)
     ov = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in (overrides or {}).items()}
     B = next(iter(ov.values())).size if ov else 1
     grid = np.arange(v_min_kmh, v_max_kmh + step_kmh / 2, step_kmh)

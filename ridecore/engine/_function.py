@@ -64,12 +64,9 @@ class HuntingSearch:
     tol_kmh: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("v_min_kmh", "v_max_kmh", "step_kmh", "tol_kmh"):
-            check_positive(getattr(self, name), f"hunting search {name}", "km/h")
-        if self.v_max_kmh < self.v_min_kmh:
-            raise ParameterError(
-                f"hunting search v_max_kmh: expected >= v_min_kmh {self.v_min_kmh:g} km/h, "
-                f"got {self.v_max_kmh:g} km/h")
+        from .._modes import check_search
+
+        check_search(self.v_min_kmh, self.v_max_kmh, self.step_kmh, self.tol_kmh, "hunting search ")
 
 
 @dataclass(frozen=True)
@@ -119,14 +116,6 @@ class RideFunction:
     def policy(self, output: str) -> str:
         p = self.speed_policy
         return p.get(output, "mean") if isinstance(p, Mapping) else p
-
-    def identity(self) -> dict:
-        """What determines the rows (for the store's hash)."""
-        return {"design": self.base.identity(), "names": list(self.names), "outputs": list(self.outputs),
-                "speeds_kmh": list(self.speeds_kmh),
-                "speed_policy": dict(self.speed_policy) if isinstance(self.speed_policy, Mapping)
-                else self.speed_policy, "track": self.track, "hunting": vars(self.hunting),
-                "n_freq": self.n_freq}
 
     def __call__(self, X) -> RowResults:
         X = np.atleast_2d(np.asarray(X, dtype=float))
