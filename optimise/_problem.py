@@ -30,7 +30,6 @@ use a convex quadratic and a bounded Rosenbrock function).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import tomllib
 from collections.abc import Callable
@@ -44,7 +43,6 @@ from ridecore import (
     STAGES,
     Design,
     ParameterError,
-    SuspensionStage,
     check_bounds,
     check_choice,
     check_name,
@@ -80,10 +78,6 @@ FEAS_TOL = 1e-9
 SCALES = ("linear", "log")
 SENSES = ("min", "max")
 WORKING_SPACE_STAGES = tuple(_WS_STAGES)
-
-
-#: the static load paths (one table in ridecore: STAGES, static_deflection_m)
-Stage = SuspensionStage
 
 
 # ---------------------------------------------------------------------------
@@ -504,10 +498,8 @@ class Problem:
             f = self.func
             d["func"] = f"{getattr(f, '__module__', '')}.{getattr(f, '__qualname__', repr(f))}"
         else:
-            b = self.base
-            d["base_values"] = b.values()
-            d["settings"] = {f.name: getattr(b.settings, f.name)
-                             for f in dataclasses.fields(b.settings) if f.name != "sources"}
+            ident = self.base.identity()
+            d["base_values"], d["settings"] = ident["values"], ident["settings"]
             o = self.objective
             d["objective"] = [o.metric, list(o.speeds_kmh), o.track]
             if self.hunting is not None:

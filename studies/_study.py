@@ -119,11 +119,10 @@ class Study:
         import hashlib
 
         X = np.ascontiguousarray(X, dtype=float)
-        s = self.design.settings
+        ident = self.design.identity()
         return {
-            "design": self.design.values(),
-            "settings": {f.name: getattr(s, f.name) for f in dataclasses.fields(s)
-                         if f.name != "sources"},
+            "design": ident["values"],
+            "settings": ident["settings"],
             "parameters": [[p.name, p.lower, p.upper, p.dist] for p in self.parameters],
             "sample_shape": list(X.shape),
             "sample_sha256": hashlib.sha256(X.tobytes()).hexdigest(),
