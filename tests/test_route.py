@@ -200,6 +200,20 @@ def test_roll_coefficient_is_the_suspension_roll_flexibility(design):
         s0, rel=1e-12)
 
 
+def test_roll_coefficient_is_under_gravity_whatever_the_dynamics(design):
+    """EN 15273-1 defines s on the vehicle under gravity: the coefficient is the same
+    whether the design's dynamics include the preload stiffness or omit it (to round-off
+    of one more static solve), and larger than the springs alone give (the preloads of
+    the side bearers 1.286 m below the carbody centre soften its roll): 0.221 against
+    0.182 on the paper coach."""
+    omitted = design.with_settings(gravity_stiffness="omitted")
+    included = design.with_settings(gravity_stiffness="included")
+    s_o = roll_coefficient(ridecore.build_model(omitted, speed_kmh=KMH))
+    s_i = roll_coefficient(ridecore.build_model(included, speed_kmh=KMH))
+    assert s_o == pytest.approx(s_i, rel=1e-12)
+    assert s_o == pytest.approx(0.2206, abs=5e-4)  # the pinned value, 3 digits
+
+
 def test_dip_response_peaks_near_its_chainage(tmp_path, design):
     x_e = 300.0
     route = read_route(_write(tmp_path, f"""

@@ -122,15 +122,25 @@ def roll_coefficient(model) -> float:
     """The roll (flexibility) coefficient s_roll of ``model`` (module docstring): the
     carbody roll θ (rad) under a static uniform lateral acceleration a of every body
     with the wheelsets and track held, s_roll = −g θ/a (dimensionless; positive: the
-    body rolls outward in a curve).  0.182 for the paper design."""
+    body rolls outward in a curve).  Always on the vehicle under gravity, as EN 15273-1
+    defines s: the preload (gravitational) stiffness of ridecore._gravity is added
+    where the design's dynamics omit it (gravity_stiffness = "omitted"; without it
+    s would be 0.182 instead of 0.221 on the paper design, the quasi-static lateral
+    acceleration 3.3 % and the outward roll 21 % low)."""
     dofs = model.dofs
+    K_all = model.K
+    design = getattr(model, "design", None)
+    if design is None or design.settings.gravity_stiffness != "included":
+        from .._gravity import gravity_stiffness
+
+        K_all = K_all + gravity_stiffness(model)
     if "carbody.roll" not in dofs:
         raise ParameterError("model: expected a carbody roll DoF 'carbody.roll', got none")
     keep = np.array([i for i, d in enumerate(dofs)
                      if not d.startswith(("wheelset_", "rail_", "sleeper_"))])
     ey = np.array([1.0 if dofs[i].endswith(".y") else 0.0 for i in keep])
     sub = np.ix_(keep, keep)
-    M, C, K = model.M[sub], model.C[sub], model.K[sub]
+    M, C, K = model.M[sub], model.C[sub], K_all[sub]
     F = M @ ey  # d'Alembert load of a = 1 m/s² along +y, N per DoF
     roll = [dofs[i] for i in keep].index("carbody.roll")
     S = np.zeros((1, keep.size))
