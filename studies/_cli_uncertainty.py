@@ -12,6 +12,7 @@ from ridecore import (
     ParameterError,
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     check_axis_factors,
     check_sample_size,
     figure_options,
@@ -68,8 +69,7 @@ def run(args) -> int:
     figs = figure_options(args)  # checked before anything is loaded or created
     check_axis_factors(args.axis_factors)
     design = load_design(args.design)
-    if args.axis_factors is not None:  # a_v and the comfort classes read the design's set
-        design = design.with_settings(axis_factors=args.axis_factors)
+    design = apply_basis_arguments(design, args)  # a_v and the comfort classes read the design's basis
     scatter = load_scatter(args.scatter, design)
     n = args.n if args.n is not None else (scatter.n or DEFAULT_N)
     check_sample_size(n, "--n")
@@ -149,8 +149,11 @@ def format_table(r: UncertaintyResult) -> str:
         cells = " ".join(f"{_f(p.value):>9} [{_f(p.lower):>7}, {_f(p.upper):>7}]" for p in s.percentiles)
         lines.append(f"  {o:<26} {_f(s.mean):>9} {_f(s.std):>9} {cells}")
     if r.comfort:
-        lines += ["", "ISO 2631-1 comfort class of a_v: " + ", ".join(
-            f"{k} {v:.1%}" for k, v in r.comfort.items())]
+        basis = next(iter(r.comfort.values()))["basis"]
+        lines += ["", f"a_v beyond the ISO 2631-1 Annex C boundaries (basis {basis}; the ranges overlap, so "
+                  "each boundary's exceedance, not class shares):"]
+        lines += [f"  P({k}) = {_pct(e['probability'])} [{_pct(e['lower'])}, {_pct(e['upper'])}]  {e['reaction']}"
+                  for k, e in r.comfort.items()]
     for o, e in r.exceedance.items():
         if e["probability"] is not None:
             lines.append(f"P({o} > 1) = {e['probability']:.3f} [{e['lower']:.3f}, {e['upper']:.3f}]")
@@ -168,6 +171,10 @@ def format_table(r: UncertaintyResult) -> str:
     return "\n".join(lines)
 
 
+def _pct(v) -> str:
+    return "-" if v is None else f"{v:.1%}"
+
+
 def _c(v) -> str:
     return "" if v is None or not math.isfinite(float(v)) else repr(float(v))
 
@@ -179,6 +186,7 @@ def write_reports(r: UncertaintyResult, folder: Path, *, figures=True) -> list[P
     doc = r.to_dict()
     doc["output_dir"] = str(folder)
     doc["axis_factor_set"] = sc.design.settings.axis_factors  # the a_v it reports (--axis-factors)
+    doc["basis"] = sc.design.settings.evaluation_basis.to_dict()
     files = [write_json(folder / "uncertainty.json", doc, design=sc.design)]
     rows = []
     for o, s in r.stats.items():
@@ -190,7 +198,8 @@ def write_reports(r: UncertaintyResult, folder: Path, *, figures=True) -> list[P
     files.append(write_csv(folder / "statistics.csv",
                            ["output", "n_ok", "n", "mean", "std", "min", "max"]
                            + [f"p{q}{s}" for q in pq for s in ("", "_lower", "_upper")], rows))
-    prob = [("comfort: " + k, "a_v", _c(v), "", "") for k, v in (r.comfort or {}).items()]
+    prob = [(f"{k} (basis {e['basis']})", "a_v", _c(e["probability"]), _c(e["lower"]), _c(e["upper"]))
+            for k, e in (r.comfort or {}).items()]
     prob += [(f"{o} > 1", o, _c(e["probability"]), _c(e["lower"]), _c(e["upper"]))
              for o, e in r.exceedance.items()]
     files.append(write_csv(folder / "probabilities.csv", ["event", "output", "probability", "lower", "upper"],

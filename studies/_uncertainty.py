@@ -16,7 +16,9 @@ unstable at the speed, is counted and left out):
   rows, conservative for a scrambled Sobol' sample, whose stratification makes the
   order statistics less variable).  A bound that needs more rows than there are
   (the 5 % point's lower bound from 32 rows) is null.
-- a_v: the probability of each ISO 2631-1 comfort class (``ridecore.iso2631.comfort_label``);
+- a_v: the probability of exceeding the lower end of each ISO 2631-1 Annex C range
+  (``ridecore.iso2631.ANNEX_C_RANGES``; the printed ranges overlap, so class shares are not
+  defined), on the design's evaluation basis;
   working_space.*: the probability of exceeding the working space (ratio > 1), with a
   Clopper-Pearson interval (``scipy.stats.binomtest``; conservative for QMC likewise).
 - method "pce": a polynomial chaos expansion (OpenTURNS, least squares on the same
@@ -53,7 +55,7 @@ from ._precheck import check_work, estimate_work
 from ._run import STORE_NAME, check_record
 
 __all__ = ["ScatterFunction", "UncertaintyResult", "OutputStats", "Percentile", "PceResult",
-           "propagate", "unit_sample", "describe", "comfort_probabilities", "exceedance",
+           "propagate", "unit_sample", "describe", "comfort_exceedance", "exceedance",
            "fit_pce", "pce_degree", "check_pce_degree", "METHODS", "MIN_ROWS", "PERCENTILES",
            "CONF_LEVEL", "SALIB_STORE"]
 
@@ -210,21 +212,21 @@ def describe(y, output: str = "y", *, percentiles: Sequence[float] = PERCENTILES
                        float(ok.min()), float(ok.max()), tuple(pts))
 
 
-def comfort_probabilities(a_v) -> dict[str, float]:
-    """{ISO 2631-1 comfort label: fraction of the evaluated rows} of a_v (n,) m/s², the
-    labels in increasing a_v (ridecore.iso2631.comfort_label; classes no row reaches
-    are absent).  The fractions are counts over one total, so they sum to 1."""
-    from ridecore.iso2631 import comfort_label
+def comfort_exceedance(a_v, basis: str, conf: float = CONF_LEVEL) -> dict[str, dict]:
+    """The probability that a_v (n,) m/s² exceeds the lower end of each ISO 2631-1:1997
+    Annex C range above the first (ridecore.iso2631.ANNEX_C_RANGES), each with its
+    Clopper-Pearson interval (:func:`exceedance`), keyed "a_v > 0.315 m/s²".  The
+    printed ranges overlap (reactions vary), so shares of "classes" are not defined;
+    exceedance of each boundary is.  basis: the evaluation basis a_v is formed on,
+    named in every entry."""
+    from ridecore.iso2631 import ANNEX_C_RANGES
 
-    a = np.asarray(a_v, dtype=float)
-    a = a[np.isfinite(a)]
-    if a.size == 0:
-        return {}
-    # the labels of the sorted values: a label per distinct a_v, in increasing a_v
-    labels = np.array([comfort_label(float(v)) for v in a])
-    order = np.argsort(a, kind="stable")
-    seen = dict.fromkeys(labels[order])
-    return {str(k): float(np.count_nonzero(labels == k)) / a.size for k in seen}
+    out = {}
+    for label, lower, _ in ANNEX_C_RANGES[1:]:
+        e = exceedance(a_v, lower, conf)
+        out[f"a_v > {lower:g} m/s²"] = {**e, "reaction": f"{label} or worse begins (ISO 2631-1 Annex C)",
+                                        "basis": basis}
+    return out
 
 
 def exceedance(y, limit: float = 1.0, conf: float = CONF_LEVEL) -> dict:
@@ -367,7 +369,7 @@ class UncertaintyResult:
     Y: np.ndarray
     errors: tuple[str | None, ...]
     stats: dict[str, OutputStats]
-    comfort: dict[str, float] | None
+    comfort: dict[str, dict] | None
     exceedance: dict[str, dict]
     pce: PceResult | None
     salib: dict[str, OutputIndices] | None
@@ -389,7 +391,7 @@ class UncertaintyResult:
             "hash": self.key, "conf_level": CONF_LEVEL,
             "percentile_ci": "order statistics, distribution-free (scipy.stats.quantile_test)",
             "statistics": {o: s.to_dict() for o, s in self.stats.items()},
-            "comfort_probabilities": self.comfort,
+            "comfort_exceedance": self.comfort,
             "working_space_exceeded": self.exceedance,
             "pce": None if self.pce is None else self.pce.to_dict(),
             "salib": None if self.salib is None else {o: r.to_dict() for o, r in self.salib.items()},
@@ -457,7 +459,8 @@ def propagate(scatter: Scatter, *, n: int, seed: int, method: str = "qmc", run_d
     stats = {}
     for k, o in enumerate(scatter.outputs):
         stats[o] = describe(Y[:, k], o)
-    comfort = comfort_probabilities(Y[:, scatter.outputs.index("a_v")]) if "a_v" in scatter.outputs else None
+    comfort = (comfort_exceedance(Y[:, scatter.outputs.index("a_v")], scatter.design.settings.evaluation_basis.name)
+               if "a_v" in scatter.outputs else None)
     exc = {o: exceedance(Y[:, k]) for k, o in enumerate(scatter.outputs) if o.startswith("working_space.")}
     nf = int(np.count_nonzero(~np.all(np.isfinite(Y), axis=1)))
     if nf:

@@ -13,7 +13,7 @@ import ridecore
 from ridecore import PASSENGER, TRACK, Marginal, Scatter, load_scatter, scatter_from_dict
 from ridecore.engine import VectorFunction
 from studies._cli_uncertainty import main
-from studies._uncertainty import comfort_probabilities, describe, propagate
+from studies._uncertainty import comfort_exceedance, describe, propagate
 
 openturns = pytest.importorskip("openturns")
 
@@ -153,13 +153,19 @@ def test_percentile_intervals_cover_at_their_nominal_rate():
     assert describe(rng.standard_normal(n)).percentiles[1].lower is not None
 
 
-def test_comfort_probabilities_sum_to_one_and_follow_the_scale():
+def test_comfort_exceedance_of_each_annex_c_boundary():
+    """Annex C's ranges overlap (0.315-0.63 and 0.5-1 share 0.5-0.63), so the study reports
+    P(a_v > each range's lower end), not class shares: counts over the finite rows, one
+    per boundary, non-increasing with the boundary, each with its basis named."""
     a = np.array([0.2, 0.5, 0.7, 1.2, 1.2, 3.0, np.nan])
-    p = comfort_probabilities(a)
-    assert list(p) == ["not uncomfortable", "a little uncomfortable", "fairly uncomfortable",
-                       "uncomfortable", "extremely uncomfortable"]
-    assert p["uncomfortable"] == pytest.approx(2 / 6, abs=1e-15)  # a count over the 6 finite rows
-    assert sum(p.values()) == pytest.approx(1.0, abs=1e-12)  # 6 fractions: rounding only
+    p = comfort_exceedance(a, "iso2631-1-comfort")
+    assert list(p) == ["a_v > 0.315 m/s²", "a_v > 0.5 m/s²", "a_v > 0.8 m/s²", "a_v > 1.25 m/s²",
+                       "a_v > 2 m/s²"]
+    probs = [e["probability"] for e in p.values()]
+    # 0.5 is not above 0.5 (strict): 5, 4, 3, 1, 1 of the 6 finite rows
+    assert probs == pytest.approx([5 / 6, 4 / 6, 3 / 6, 1 / 6, 1 / 6], abs=1e-15)
+    assert all(e["basis"] == "iso2631-1-comfort" for e in p.values())
+    assert all(e["lower"] <= e["probability"] <= e["upper"] for e in p.values())
 
 
 # -- scatter files --------------------------------------------------------------
@@ -240,8 +246,10 @@ def test_paper_run_files_and_probabilities(paper_run):
         assert (folder / f).is_file(), f
     json.loads((folder / "uncertainty.json").read_text(), parse_constant=pytest.fail)  # strict JSON
     assert doc["n"] == 32 and doc["failed"] == 0
-    # 32 counts over one total: rounding of <= 6 fractions only
-    assert sum(doc["comfort_probabilities"].values()) == pytest.approx(1.0, abs=1e-12)
+    # the exceedance of the Annex C boundaries can only fall as the boundary rises
+    ex = [e["probability"] for e in doc["comfort_exceedance"].values()]
+    assert ex == sorted(ex, reverse=True) and doc["basis"]["name"] == doc["comfort_exceedance"][
+        "a_v > 0.315 m/s²"]["basis"]
     for o in ("working_space.primary_z", "working_space.bolster_z"):
         e = doc["working_space_exceeded"][o]
         assert 0.0 <= e["lower"] <= e["probability"] <= e["upper"] <= 1.0

@@ -10,7 +10,7 @@ import numpy as np
 
 from .._validation import ParameterError, check_choice, check_nonnegative
 
-__all__ = ["AXIS_FACTORS", "vibration_total_value", "comfort_label"]
+__all__ = ["AXIS_FACTORS", "ANNEX_C_RANGES", "vibration_total_value", "comfort_label"]
 
 #: Named multiplying-factor sets k_i per translational axis (dimensionless).
 #:
@@ -28,6 +28,19 @@ AXIS_FACTORS: Mapping[str, Mapping[str, float]] = MappingProxyType(
         "iso-health": MappingProxyType({"x": 1.4, "y": 1.4, "z": 1.0}),
         "paper": MappingProxyType({"y": 1.4, "z": 1.0}),
     }
+)
+
+#: ISO 2631-1:1997 Annex C (C.2.3), the likely reactions in public transport as
+#: printed: (reaction, lower a_v, upper a_v) in m/s²; the ranges OVERLAP on purpose
+#: (reactions vary between people), so a probability of "a class" is not defined:
+#: the probability of exceeding each range's lower end is (studies' uncertainty)
+ANNEX_C_RANGES = (
+    ("not uncomfortable", 0.0, 0.315),
+    ("a little uncomfortable", 0.315, 0.63),
+    ("fairly uncomfortable", 0.5, 1.0),
+    ("uncomfortable", 0.8, 1.6),
+    ("very uncomfortable", 1.25, 2.5),
+    ("extremely uncomfortable", 2.0, math.inf),
 )
 
 # ISO 2631-1:1997 Annex C break points in m/s², read as non-overlapping
