@@ -48,9 +48,13 @@ SETTING_MEANINGS = {
                      "clipped to coherence `gamma_max`, the Table 6 rows swapped, or uncorrelated rails",
     "vertical_cross": "as `lateral_cross`, for the vertical (level) input",
     "gamma_max": "the coherence limit used by `coherence-limit`",
-    "axis_factors": "the ISO 2631-1 axis-factor set k_x, k_y, k_z of the vibration total value a_v",
-    "f_min_hz": "lower end of the frequency range of the comfort metrics",
-    "f_max_hz": "upper end of the frequency range of the comfort metrics",
+    "basis": "the evaluation basis: how every comfort number is formed (ridecore.BASES, docs/STANDARDS.md); "
+             "optional: `iso2631-1-comfort` when left out, `paper` for a file that states `f_min_hz`, `f_max_hz` "
+             "or `axis_factors` and no basis (written before bases existed)",
+    "axis_factors": "the ISO 2631-1 axis-factor set k_x, k_y, k_z of the vibration total value a_v; optional: "
+                    "the basis's; another set makes a variant basis named after it",
+    "f_min_hz": "nominal centre of the first 1/3-octave band of the assessment band; optional: the basis's",
+    "f_max_hz": "nominal centre of the last 1/3-octave band of the assessment band; optional: the basis's",
     "track_elements": "discrete track elements: none (rigid rails), one under the leading wheelset (the "
                       "paper's 54 DoF), or one under each wheelset",
     "bump_stop_reference": "how the clearances `d_45_z`, `d_56_z` are read: from the spring's free length "
@@ -174,6 +178,7 @@ def _allowed(name: str) -> str:
         "track_elements": _design.TRACK_ELEMENT_CHOICES,
         "bump_stop_reference": _design.BUMP_STOP_REFERENCES,
         "gravity_stiffness": _design.GRAVITY_STIFFNESS_CHOICES,
+        "basis": tuple(ridecore.BASES),
     }
     if name in choices:
         return ", ".join(f"`{c}`" for c in choices[name])

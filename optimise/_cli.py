@@ -16,8 +16,11 @@ from ridecore import (
     RideCoreError,
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     check_axis_factors,
+    design_checks,
     figure_options,
+    hunting_speed,
     json_text,
     load_design,
     load_scatter,
@@ -72,6 +75,16 @@ def constraint_title(name: str, problem: Problem) -> str:
     titles (working space, hunting speed), the stages of the static deflection."""
     if name == "hunting_speed":
         return output_title("hunting_speed_kmh")
+    if problem.curving is not None:
+        for n, o, _, unit in problem.curving.limits():
+            if name == n:
+                return (f"{n} — {output_labels()[o].label} (cant deficiency "
+                        f"{problem.curving.cant_deficiency_m * 1e3:g} mm), {unit}")
+    if name == "modes.carbody_in_band":
+        return (f"{name} — {output_labels()['check.lowest_carbody_hz'].label}, at least the assessment band's "
+                f"lower end (basis {problem.base.settings.evaluation_basis.name}), Hz")
+    if name == "modes.min_carbody_zeta":
+        return f"{name} — {output_labels()['check.min_carbody_zeta'].label}, 1"
     if name == "static_deflection" and problem.static_deflection is not None:
         stages = "; ".join(STAGES[s].title for s in problem.static_deflection.stages)
         return f"static_deflection — sum of the static deflections of {stages}, m"
@@ -134,6 +147,14 @@ def _check_arguments(args, problem: Problem) -> int:
     return jobs
 
 
+def with_basis(problem: Problem, args) -> Problem:
+    """``problem`` with its base design on the --basis and --axis-factors of ``args``
+    (unchanged where neither is given); the evaluation hash covers the design's settings."""
+    if problem.base is None or (getattr(args, "basis", None) is None and getattr(args, "axis_factors", None) is None):
+        return problem
+    return dataclasses.replace(problem, base=apply_basis_arguments(problem.base, args))
+
+
 def with_axis_factors(problem: Problem, axis_factors: str | None) -> Problem:
     """``problem`` with its base design evaluating a_v with the axis-factor set
     ``axis_factors`` (None: unchanged); the evaluation hash covers the design's
@@ -146,7 +167,7 @@ def with_axis_factors(problem: Problem, axis_factors: str | None) -> Problem:
 def run(args) -> int:
     figs = figure_options(args)  # checked before anything is loaded or created
     check_axis_factors(args.axis_factors)
-    problem = with_axis_factors(load_problem(args.problem, design=args.design), args.axis_factors)
+    problem = with_basis(load_problem(args.problem, design=args.design), args)
     if args.robust is not None:  # common random numbers: one fixed scatter sample for every candidate
         scatter = load_scatter(args.robust, problem.base)
         problem = robust(problem, sample_from_scatter(scatter, args.n_scatter,
@@ -183,12 +204,28 @@ def run(args) -> int:
     if mismatch:
         print(f"ride: warning: re-evaluating {design_file} changed {', '.join(mismatch)} "
               "(reported: the re-evaluated values)", file=sys.stderr)
+    # the reported designs get ride run's whole hunting search (the candidates' search ends
+    # near the constraint speed, where a stable design is only a bound)
+    reported_hunting = {"baseline": hunting_speed(problem.base), "optimum": hunting_speed(design)}
     summary = _summary(result, problem, check, design_file, out)
+    summary["hunting"] = {k: {**h.report(), "search": "ride run's (ridecore.hunting_speed)"}
+                          for k, h in reported_hunting.items()}
+    # every reported design checked where the metric does not look (ridecore.design_checks)
+    checks = {k: design_checks(d, cant_deficiency_m=problem.cant_deficiency_m, limits=problem.check_limits())
+              for k, d in (("baseline", problem.base), ("optimum", design))}
+    summary["checks"] = {k: c.to_dict() for k, c in checks.items()}
+    top = problem.hunting.required_kmh + problem.hunting.span_kmh if problem.hunting else None
+    for c in summary["constraints"]:  # a hunting constraint at its search's end is a bound
+        if c["name"] == "hunting_speed" and top is not None and c["value"] >= top:
+            c["value"], c["stable_to_kmh"] = None, c["value"]
     write_json(out / "result.json", {**result.to_dict(), **summary}, design=design)
     if args.json:  # strict JSON, as the file: NaN and Infinity are refused naming the key
         sys.stdout.write(json_text(summary, f"ride optimise --json (the full result is in {out})"))
     else:
-        _print_table(result, problem, check, out, figure_format=None if figs is None else figs.format)
+        _print_table(result, problem, check, out, figure_format=None if figs is None else figs.format,
+                     hunting=reported_hunting)
+    for flag in checks["optimum"].flags:
+        print(f"ride: warning: the optimum: {flag}", file=sys.stderr)
     return 0
 
 
@@ -205,7 +242,7 @@ def reevaluate(problem: Problem, folder: Path) -> dict[str, float]:
         return dict(zip(p.outputs, (float(v) for v in res.Y[0])))
     p = Problem(problem.name, problem.variables, problem.objective, base=loaded,
                 working_space=problem.working_space, static_deflection=problem.static_deflection,
-                hunting=problem.hunting, linear=problem.linear)
+                hunting=problem.hunting, linear=problem.linear, curving=problem.curving, modes=problem.modes)
     x = np.array([[loaded[n] for n in p.names]])
     res = evaluate_batch(p.model_function(), x, n_jobs=1, backend="sequential", progress=False)
     if not res.ok[0]:
@@ -235,7 +272,7 @@ def _summary(result: OptimisationResult, problem: Problem, check, design_file, o
         "objective_name": result.objective_name,
         "baseline": _metrics(base, result.objective_name),
         "optimum": optimum,
-        "constraints": [c.__dict__ for c in result.constraints],
+        "constraints": [dict(c.__dict__) for c in result.constraints],
         "axis_factor_set": problem.base.settings.axis_factors,
         "axis_factors": dict(AXIS_FACTORS[problem.base.settings.axis_factors]),
         "labels": labels(result, problem),
@@ -249,7 +286,7 @@ def _summary(result: OptimisationResult, problem: Problem, check, design_file, o
 
 
 def _print_table(result: OptimisationResult, problem: Problem, check, out,
-                 figure_format: str | None = "png") -> None:
+                 figure_format: str | None = "png", hunting=None) -> None:
     """The before/after tables within TABLE_WIDTH columns: short names in the
     columns, each table's titles listed under it (wrapped)."""
     base = dict(zip(result.outputs, result.baseline.outputs))
@@ -280,6 +317,9 @@ def _print_table(result: OptimisationResult, problem: Problem, check, out,
         print(f"  {m[:30]:30s} {_unit(m):6s} {b:22.4g} {o:22.4g}")
     print(f"  {'comfort (ISO 2631-1 Annex C)':30s} {'':6s} {comfort_label(base['a_v']):>22s} "
           f"{comfort_label(check['a_v']):>22s}")
+    if hunting is not None:
+        h0, h1 = (hunting[k].text().replace(" km/h", "") for k in ("baseline", "optimum"))
+        print(f"  {'hunting speed (ride run search)':30s} {'km/h':6s} {h0:>22s} {h1:>22s}")
     for m in metrics:
         print(_wrap(metric_title(m), "    "))
     if result.constraints:

@@ -26,7 +26,7 @@ from ridecore import (
 from ridecore.engine import resolve_backend
 from ridecore.iso2631 import AXIS_FACTORS
 
-from ._cli import with_axis_factors
+from ._cli import with_basis
 from ._evaluator import Evaluator
 from ._pareto import (
     MAX_EVALUATIONS,
@@ -118,7 +118,7 @@ def _check_arguments(args, problem):
 def run(args) -> int:
     figs = figure_options(args)  # checked before anything is loaded or created
     check_axis_factors(args.axis_factors)
-    problem = with_axis_factors(load_problem(args.problem, design=args.design), args.axis_factors)
+    problem = with_basis(load_problem(args.problem, design=args.design), args)
     names, jobs = _check_arguments(args, problem)
     out = new_run_dir(args.out, "pareto", f"{problem.name}-{args.method}", design=problem.base)
     print(f"ride pareto {problem.name}: {problem.dim} variables, {len(problem.constraints)} "

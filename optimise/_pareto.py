@@ -415,26 +415,45 @@ class ParetoResult:
     hypervolume: float | None
     message: str
     runs: tuple[dict, ...] = field(default=())
+    #: the end of the hunting search, km/h: a row at it is stable at least up to it (a
+    #: bound, written as such), not a hunting speed
+    hunting_cap_kmh: float | None = None
 
     @property
     def size(self) -> int:
         return int(self.X.shape[0])
 
+    def _bounded(self) -> bool:
+        return self.hunting_cap_kmh is not None and HUNTING in self.outputs
+
     def header(self) -> list[str]:
         return (["point", "knee"] + [f"{o.name} [{o.unit}]" for o in self.objectives]
-                + [f"{n} [{u}]" for n, u in zip(self.names, self.units)] + list(self.outputs))
+                + [f"{n} [{u}]" for n, u in zip(self.names, self.units)] + list(self.outputs)
+                + (["hunting_stable_to_kmh"] if self._bounded() else []))
+
+    def _output(self, c: str, v: float):
+        """A row's output as written: a hunting speed at the search's end is a bound
+        (empty here, the bound in hunting_stable_to_kmh)."""
+        if c == HUNTING and self.hunting_cap_kmh is not None and v >= self.hunting_cap_kmh:
+            return None
+        return float(v)
 
     def rows(self):
+        j = self.outputs.index(HUNTING) if self._bounded() else None
         for i in range(self.size):
+            bound = [] if j is None else [self.hunting_cap_kmh if self.Y[i, j] >= self.hunting_cap_kmh else None]
             yield ([i, int(i == self.knee)] + [float(v) for v in self.F[i]]
-                   + [float(v) for v in self.X[i]] + [float(v) for v in self.Y[i]])
+                   + [float(v) for v in self.X[i]] + [self._output(c, v) for c, v in zip(self.outputs, self.Y[i])]
+                   + bound)
 
     def point(self, i: int) -> dict:
         return {
             "point": i,
             "objectives": {o.name: float(v) for o, v in zip(self.objectives, self.F[i])},
             "variables": {n: float(v) for n, v in zip(self.names, self.X[i])},
-            "outputs": {c: float(v) for c, v in zip(self.outputs, self.Y[i])},
+            "outputs": {c: self._output(c, v) for c, v in zip(self.outputs, self.Y[i])},
+            **({"hunting_stable_to_kmh": self.hunting_cap_kmh} if self._bounded()
+               and self.Y[i, self.outputs.index(HUNTING)] >= self.hunting_cap_kmh else {}),
         }
 
     def to_dict(self) -> dict:
@@ -714,7 +733,17 @@ def _result(mp: _MultiProblem, sources, method, seed, budget, message, runs) -> 
         baseline_objectives=mp.reported(mb_base[None, :])[0], baseline_feasible=base_feas,
         baseline_dominated=dominated, evaluations=int(Xd.shape[0]), n_computed=int(n_computed),
         n_feasible=int(feas.sum()), hypervolume=hv, message=message, runs=tuple(runs),
+        hunting_cap_kmh=_hunting_cap(mp),
     )
+
+
+def _hunting_cap(problem) -> float | None:
+    """The end of the problem's hunting search, km/h (a design stable up to it has the
+    end as its value: a bound, not a hunting speed), or None without a search."""
+    if getattr(problem, "func", None) is not None:
+        return None
+    h = problem.model_function().hunting
+    return None if h is None else float(h.v_max_kmh)
 
 
 # ---------------------------------------------------------------------------

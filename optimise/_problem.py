@@ -14,7 +14,14 @@ is 10 % past it):
 - hunting: ``g = v_crit / (v_op + margin) - 1`` with v_crit from ridecore's
   one hunting search (:func:`ridecore.hunting_speeds`, batched; the window and
   tolerance of :func:`ridecore.hunting_speed`, so the same speed as ``ride run``);
-- linear: ``g = (sum_i a_i x_i - b) / scale`` for ``A x >= b`` in SI.
+- linear: ``g = (sum_i a_i x_i - b) / scale`` for ``A x >= b`` in SI;
+- curving (the design checks of ridecore: quasi-static under the cant deficiency, the
+  vehicle under gravity): ``g = 1 - v / limit`` for the carbody's lateral displacement
+  relative to the track, the flexibility coefficient s (EN 15273-1's reference 0.4)
+  and the secondary lateral travel (quasi-static plus 3 sigma) against its clearance;
+- modes: ``g = f_low / f_min - 1`` (the carbody's rigid-body modes inside the
+  assessment band of the design's evaluation basis) and ``g = zeta / zeta_min - 1``
+  (the carbody modes' smallest damping ratio).
 
 The optimisers search the unit cube ``u in [0, 1]^D``: ``x = lo + u (hi - lo)``
 for linear variables and ``x = lo (hi/lo)^u`` for log variables (every name
@@ -41,7 +48,9 @@ from pathlib import Path
 import numpy as np
 
 from ridecore import (
+    DEFAULT_CANT_DEFICIENCY_M,
     GRAVITY,
+    REFERENCE_FLEXIBILITY,
     STAGES,
     Design,
     ParameterError,
@@ -65,6 +74,8 @@ __all__ = [
     "StaticDeflectionConstraint",
     "HuntingConstraint",
     "LinearConstraint",
+    "CurvingConstraint",
+    "ModesConstraint",
     "Problem",
     "load_problem",
     "problem_names",
@@ -260,6 +271,57 @@ class LinearConstraint:
 
 
 @dataclass(frozen=True)
+class CurvingConstraint:
+    """The quasi-static curving checks (ridecore.design_checks) under ``cant_deficiency_m``:
+    carbody lateral displacement relative to the track <= carbody_lateral_m, the
+    flexibility coefficient <= flexibility (EN 15273-1's reference 0.4), the secondary
+    lateral travel (quasi-static + 3 sigma) <= secondary_lateral_m; a limit of None is
+    not constrained."""
+
+    cant_deficiency_m: float = DEFAULT_CANT_DEFICIENCY_M
+    carbody_lateral_m: float | None = None
+    flexibility: float | None = REFERENCE_FLEXIBILITY
+    secondary_lateral_m: float | None = None
+
+    def __post_init__(self) -> None:
+        check_positive(check_finite(self.cant_deficiency_m, "curving cant_deficiency_m", "m", strict=True),
+                       "curving cant_deficiency_m", "m")
+        for k, unit in (("carbody_lateral_m", "m"), ("flexibility", "1"), ("secondary_lateral_m", "m")):
+            v = getattr(self, k)
+            if v is not None:
+                check_positive(check_finite(v, f"curving {k}", unit, strict=True), f"curving {k}", unit)
+
+    def limits(self) -> tuple[tuple[str, str, float, str], ...]:
+        """(constraint name, check output, limit, unit) of each constrained check."""
+        out = []
+        for k, o, unit in (("carbody_lateral_m", "check.carbody_lateral_qs_m", "m"),
+                           ("flexibility", "check.roll_coefficient", "1"),
+                           ("secondary_lateral_m", "check.secondary_lateral_m", "m")):
+            v = getattr(self, k)
+            if v is not None:
+                out.append((f"curving.{k}", o, v, unit))
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class ModesConstraint:
+    """The carbody's rigid-body modes: inside the assessment band (the lowest undamped
+    natural frequency >= the base design's basis f_min_hz) when ``in_band``, and damped
+    at least ``min_zeta`` (None: not constrained)."""
+
+    in_band: bool = True
+    min_zeta: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.in_band, bool):
+            raise ParameterError(f"modes in_band: expected true or false, got {self.in_band!r}")
+        if self.min_zeta is not None:
+            z = check_positive(check_finite(self.min_zeta, "modes min_zeta", "1", strict=True), "modes min_zeta", "1")
+            if z >= 1.0:
+                raise ParameterError(f"modes min_zeta: expected a damping ratio below 1, got {z:g}")
+
+
+@dataclass(frozen=True)
 class ConstraintSpec:
     """One margin column: its name, the limit and the unit of the raw value."""
 
@@ -304,6 +366,8 @@ class Problem:
     static_deflection: StaticDeflectionConstraint | None = None
     hunting: HuntingConstraint | None = None
     linear: tuple[LinearConstraint, ...] = ()
+    curving: CurvingConstraint | None = None
+    modes: ModesConstraint | None = None
     description: str = ""
     path: str | None = None
 
@@ -337,7 +401,7 @@ class Problem:
                     raise ParameterError(f"problem {self.name!r}: variables at their {side} bounds: {err}") \
                         from None
         else:
-            for what in ("working_space", "static_deflection", "hunting"):
+            for what in ("working_space", "static_deflection", "hunting", "curving", "modes"):
                 if getattr(self, what) is not None:
                     raise ParameterError(
                         f"problem {self.name!r}: constraint {what} needs the ride model, "
@@ -443,7 +507,33 @@ class Problem:
         cols += tuple(f"working_space.{s}" for s in self.ws_stages)
         if self.hunting is not None:
             cols += ("hunting_speed_kmh",)
-        return cols
+        return cols + self.check_outputs
+
+    def check_limits(self):
+        """The limits a reported design is checked against afterwards
+        (ridecore.design_checks): the curving and modes constraints' own, EN 15273-1's
+        reference flexibility where the problem sets none."""
+        from ridecore import CheckLimits
+
+        c, m = self.curving, self.modes
+        return CheckLimits(carbody_lateral_qs_m=None if c is None else c.carbody_lateral_m,
+                           flexibility=REFERENCE_FLEXIBILITY if c is None or c.flexibility is None else c.flexibility,
+                           secondary_lateral_m=None if c is None else c.secondary_lateral_m,
+                           min_carbody_zeta=None if m is None else m.min_zeta)
+
+    @property
+    def cant_deficiency_m(self) -> float:
+        """The cant deficiency of the curving checks, m."""
+        return DEFAULT_CANT_DEFICIENCY_M if self.curving is None else self.curving.cant_deficiency_m
+
+    @property
+    def check_outputs(self) -> tuple[str, ...]:
+        """The design-check outputs (ridecore: ``check.*``) the curving and modes constraints read."""
+        out = [o for _, o, _, _ in (self.curving.limits() if self.curving is not None else ())]
+        if self.modes is not None:
+            out += (["check.lowest_carbody_hz"] if self.modes.in_band else []) + (
+                ["check.min_carbody_zeta"] if self.modes.min_zeta is not None else [])
+        return tuple(out)
 
     def model_function(self):
         """The model in the engine's contract (ridecore.engine): X (n, D) SI -> rows
@@ -459,8 +549,13 @@ class Problem:
         if self.hunting is not None:
             outs += ("hunting_speed_kmh",)
             hunting = self.hunting.search
-        return RideFunction(self.base, self.names, outs, speeds_kmh=o.speeds_kmh,
-                            speed_policy={w: "max" for w in ws}, track=o.track, hunting=hunting)
+        checks = self.check_outputs
+        # the worst speed of each check: the largest displacement, the lowest mode, the least damping
+        policy = {w: "max" for w in ws} | {c: ("min" if c in ("check.lowest_carbody_hz", "check.min_carbody_zeta")
+                                               else "max") for c in checks}
+        kw = {} if self.curving is None else {"cant_deficiency_m": self.curving.cant_deficiency_m}
+        return RideFunction(self.base, self.names, outs + checks, speeds_kmh=o.speeds_kmh,
+                            speed_policy=policy, track=o.track, hunting=hunting, **kw)
 
     @property
     def constraints(self) -> tuple[ConstraintSpec, ...]:
@@ -474,6 +569,13 @@ class Problem:
                                       "hunting"))
         out += [ConstraintSpec(f"linear: {lc.label}", lc.lower, "SI", "linear")
                 for lc in self.linear]
+        if self.curving is not None:
+            out += [ConstraintSpec(n, lim, unit, "curving") for n, _, lim, unit in self.curving.limits()]
+        if self.modes is not None:
+            if self.modes.in_band:
+                out.append(ConstraintSpec("modes.carbody_in_band", self.base.settings.f_min_hz, "Hz", "modes"))
+            if self.modes.min_zeta is not None:
+                out.append(ConstraintSpec("modes.min_carbody_zeta", self.modes.min_zeta, "1", "modes"))
         return tuple(out)
 
     def _linear_scale(self, lc: LinearConstraint) -> float:
@@ -541,6 +643,20 @@ class Problem:
             s = sum(a * X[:, idx[nm]] for nm, a in lc.terms)
             V.append(s)
             G.append((s - lc.lower) / self._linear_scale(lc))
+        if self.curving is not None:
+            for _, o, lim, _ in self.curving.limits():
+                v = out(o)
+                V.append(v)
+                G.append(1.0 - v / lim)
+        if self.modes is not None:
+            if self.modes.in_band:
+                v = out("check.lowest_carbody_hz")
+                V.append(v)
+                G.append(v / self.base.settings.f_min_hz - 1.0)
+            if self.modes.min_zeta is not None:
+                v = out("check.min_carbody_zeta")
+                V.append(v)
+                G.append(v / self.modes.min_zeta - 1.0)
         G = np.column_stack(G) if G else np.zeros((n, 0))
         V = np.column_stack(V) if V else np.zeros((n, 0))
         return G, V
@@ -560,6 +676,8 @@ class Problem:
                 h = self.hunting
                 hs = h.search
                 d["hunting"] = [h.required_kmh, hs.v_min_kmh, hs.v_max_kmh, hs.step_kmh, hs.tol_kmh]
+            if self.curving is not None:
+                d["curving"] = [self.curving.cant_deficiency_m]
         return d
 
 
@@ -654,13 +772,15 @@ def _conic_solver() -> str:
 _TOP_KEYS = ("name", "description", "design", "objective", "variables", "constraints")
 _OBJECTIVE_KEYS = ("metric", "speeds_kmh", "track", "sense")
 _VARIABLE_KEYS = ("lower", "upper", "scale", "source", "unit")
-_CONSTRAINT_KEYS = ("working_space", "static_deflection", "hunting", "linear")
+_CONSTRAINT_KEYS = ("working_space", "static_deflection", "hunting", "linear", "curving", "modes")
 #: the keys of each constraint table
 _CONSTRAINT_TABLE_KEYS = {
     "working_space": ("stages", "limit"),
     "static_deflection": ("stages", "limit_m"),
     "hunting": ("operating_kmh", "margin_kmh", "span_kmh"),
     "linear": ("name", "coefficients", "lower"),
+    "curving": ("cant_deficiency_m", "carbody_lateral_m", "flexibility", "secondary_lateral_m"),
+    "modes": ("in_band", "min_zeta"),
 }
 
 
@@ -714,6 +834,9 @@ def load_problem(ref: str | Path, design: Design | str | None = None) -> Problem
         [constraints.working_space]       # stages = [...], limit = 1.0
         [constraints.hunting]             # operating_kmh, margin_kmh, span_kmh (ridecore's search)
         [[constraints.linear]]            # name, coefficients = { k_56_z = 8.0 }, lower
+        [constraints.curving]             # cant_deficiency_m = 0.15, carbody_lateral_m, flexibility = 0.4,
+                                          # secondary_lateral_m (ridecore.design_checks)
+        [constraints.modes]               # in_band = true, min_zeta
 
     Every table is strict: an unknown key, or a value of the wrong type (a bool
     or a numeric string for a number), raises ParameterError naming the file,
@@ -789,6 +912,20 @@ def load_problem(ref: str | Path, design: Design | str | None = None) -> Problem
         hunt = HuntingConstraint(_number(c["operating_kmh"], f"{at}: operating_kmh", "km/h"),
                                  _number(c.get("margin_kmh", 0.0), f"{at}: margin_kmh", "km/h"),
                                  _number(c.get("span_kmh", 60.0), f"{at}: span_kmh", "km/h"))
+    curving = modes = None
+    if "curving" in tables:
+        c, at = tables["curving"], f"{where} [constraints.curving]"
+        curving = CurvingConstraint(
+            _number(c.get("cant_deficiency_m", DEFAULT_CANT_DEFICIENCY_M), f"{at}: cant_deficiency_m", "m"),
+            *(None if c.get(k) is None else _number(c[k], f"{at}: {k}", u)
+              for k, u in (("carbody_lateral_m", "m"), ("flexibility", "1"), ("secondary_lateral_m", "m"))))
+        if "flexibility" not in c:  # EN 15273-1's reference unless the file states its own
+            curving = CurvingConstraint(curving.cant_deficiency_m, curving.carbody_lateral_m, REFERENCE_FLEXIBILITY,
+                                        curving.secondary_lateral_m)
+    if "modes" in tables:
+        c, at = tables["modes"], f"{where} [constraints.modes]"
+        modes = ModesConstraint(c.get("in_band", True),
+                                None if c.get("min_zeta") is None else _number(c["min_zeta"], f"{at}: min_zeta", "1"))
     linear = []
     raw_linear = cons.get("linear", [])
     if not isinstance(raw_linear, list):
@@ -812,6 +949,8 @@ def load_problem(ref: str | Path, design: Design | str | None = None) -> Problem
         static_deflection=sd,
         hunting=hunt,
         linear=tuple(linear),
+        curving=curving,
+        modes=modes,
         description=description,
         path=str(path),
     )

@@ -7,7 +7,10 @@ Public API (shapes and units in each docstring):
 - FRF core: :func:`frf`, :class:`FrfResult`; modes: :func:`modes`, :func:`hunting_speed`
 - track FRF: :func:`track_frf`, :func:`track_frfs` -> :class:`TrackFRF` (response per unit
   track irregularity, wheelset lags applied)
-- comfort: :func:`evaluate` -> :class:`RideMetrics`, :func:`analyse`, :func:`weighting`
+- comfort: :func:`evaluate` -> :class:`RideMetrics`, :func:`analyse`, :func:`weighting`; how
+  each number is formed: :class:`EvaluationBasis`, :data:`BASES` (default :data:`DEFAULT_BASIS`)
+- where the metric does not look: :func:`design_checks` -> :class:`DesignChecks` (curving under
+  the cant deficiency, the carbody's rigid-body modes against the assessment band)
 - track inputs: the :mod:`ridecore.track` subpackage; ISO 2631: :mod:`ridecore.iso2631`
 - the evaluation engine (model contract, batches, store): :mod:`ridecore.engine`
 - suspension stages and static load paths: :data:`STAGES`; parameter domains:
@@ -15,6 +18,16 @@ Public API (shapes and units in each docstring):
   :func:`write_json`, :func:`json_text`, :func:`run_metadata`
 """
 
+from ._basis import BASES, DEFAULT_BASIS, EvaluationBasis, basis_named
+from ._checks import (
+    CHECK_OUTPUTS,
+    CHECK_UNITS,
+    DEFAULT_CANT_DEFICIENCY_M,
+    REFERENCE_FLEXIBILITY,
+    CheckLimits,
+    DesignChecks,
+    design_checks,
+)
 from ._compare import CompareRow, CompareTable, compare_designs
 from ._components import (
     NONNEGATIVE_KINDS,
@@ -61,6 +74,7 @@ from ._figures import (
     FigureOptions,
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     check_axis_factors,
     figure_options,
     new_figure,
@@ -148,6 +162,17 @@ from ._validation import (
 from .iso2631 import weighting
 
 __all__ = [
+    "BASES",
+    "DEFAULT_BASIS",
+    "EvaluationBasis",
+    "basis_named",
+    "CHECK_OUTPUTS",
+    "CHECK_UNITS",
+    "DEFAULT_CANT_DEFICIENCY_M",
+    "REFERENCE_FLEXIBILITY",
+    "CheckLimits",
+    "DesignChecks",
+    "design_checks",
     "Design",
     "resolve_toml",
     "shipped_names",
@@ -169,6 +194,7 @@ __all__ = [
     "save_figure",
     "add_figure_arguments",
     "add_axis_factors_argument",
+    "apply_basis_arguments",
     "check_axis_factors",
     "figure_options",
     "Domain",

@@ -1,8 +1,9 @@
 """Compare designs side by side: one row of ride metrics per design (``ride compare``).
 
-Every design is evaluated with the SAME evaluation settings, those of the
-first design (speed and track overridable), so that the rows differ only in the
-vehicle and passenger parameters.  Per design (columns, see :func:`columns`):
+Every design is evaluated with its OWN evaluation settings (speed, track, basis
+and axis factors overridable for all), and the table's header names every design
+whose settings differ from the first design's, with the difference; designs of
+equal settings are the rows of one model.  Per design (columns, see :func:`columns`):
 
 - ISO 2631-1:1997 comfort at the seat: a_wz (Wk), a_wy (Wd), the vibration
   total value a_v = sqrt(Σ k_i² a_wi²) (eq. 19 of the paper, with the axis
@@ -34,9 +35,8 @@ The change against the first design is (v - v_0) / |v_0| x 100 %.
 How the designs go through the one engine (``ridecore.engine``)
 ----------------------------------------------------------------
 Every design of a compare has the same parameters (a design file names all of
-them, directly or through its ``base``), and all are evaluated with the first
-design's settings.  So the designs are the rows X (N, D) of ONE model: the
-first design with the common settings is the base, and the D varied parameters
+them, directly or through its ``base``); the designs of equal settings are the
+rows X (N, D) of ONE model: the first design of the group is the base, and the D varied parameters
 are those in which any design differs from it (none when all are equal;
 identical designs are one row).  That is exactly a :class:`RideFunction` -- the
 designs differ in values only, and a design *is* its values plus settings -- so
@@ -297,6 +297,9 @@ class CompareTable:
     varied: tuple[str, ...] = ()
     evaluation: Mapping[str, str] = field(default_factory=dict)
     position: str | None = None
+    #: per row: where its own [evaluation] (with which it was evaluated) differs from
+    #: the first design's ("" where it does not)
+    own_settings: tuple[str, ...] = ()
 
     @property
     def speed_kmh(self) -> float:
@@ -334,6 +337,16 @@ class CompareTable:
         k = ", ".join(f"k_{a}={v:g}" for a, v in sorted(self.axis_factors.items()))
         return f"{self.settings.axis_factors}: {k}"
 
+    def settings_text(self) -> str:
+        """Which settings the rows were evaluated with: the first design's basis, and
+        every design whose own [evaluation] differs, with the difference."""
+        b = self.settings.evaluation_basis
+        text = f"basis {b.name} ({b.f_min_hz:g}-{b.f_max_hz:g} Hz, {b.band_limiting})"
+        diff = [f"{r.design}: {d}" for r, d in zip(self.rows, self.own_settings) if d]
+        if diff:
+            text += "; each design with its own [evaluation], differing: " + "; ".join(diff)
+        return text
+
     # -- ranking --------------------------------------------------------------
     def best_rows(self, key: str) -> set[int]:
         """Indices of the rows holding the best value of column ``key`` (ties all
@@ -370,6 +383,8 @@ class CompareTable:
             "reference": self.reference,
             "settings_from": self.settings_from,
             "settings": {k: getattr(s, k) for k in _SETTING_NAMES},
+            "basis": s.evaluation_basis.to_dict(),
+            "own_settings": {r.design: d for r, d in zip(self.rows, self.own_settings) if d},
             "axis_factors": dict(self.axis_factors),
             "axis_factor_set": s.axis_factors,
             "speeds_kmh": list(self.speeds_kmh),
@@ -420,7 +435,7 @@ class CompareTable:
         head = ["design"] + [_md_header(c, self) for c in cols] + ["note"]
         lines = [
             f"Compared at {self.speed_kmh:g} km/h on track {self.settings.track!r} "
-            f"(settings of {self.settings_from}); a_v with axis factors {self.factor_text()}; "
+            f"({self.settings_text()}); a_v with axis factors {self.factor_text()}; "
             f"change in % against {self.reference}; **bold** = best in column."
             + (f" {self.position_text()}." if self.position else ""),
             "",
@@ -473,8 +488,7 @@ class CompareTable:
 
         out = textwrap.wrap(
             f"ride compare at {self.speed_kmh:g} km/h, track {self.settings.track} "
-            f"(settings of {self.settings_from}, "
-            f"{self.settings.f_min_hz:g}-{self.settings.f_max_hz:g} Hz); "
+            f"({self.settings_text()}); "
             f"a_v axis factors {self.factor_text()}; change % against {self.reference}"
             + (f"; {self.position_text()}" if self.position else ""), width)
         for block in blocks:
@@ -714,94 +728,43 @@ def _change_pct(row: CompareRow, ref: CompareRow, columns: Sequence[Column]) -> 
     return out
 
 
-def _settings_notes(
-    own: EvaluationSettings, first: EvaluationSettings, ref: str, overridden: Sequence[str]
-) -> tuple[str, ...]:
-    """A note when a design's own [evaluation] differs from the first design's in a
-    setting the caller did not override for all (speed, track)."""
-    diff = [
-        f"{k} {getattr(own, k)!r} -> {getattr(first, k)!r}"
-        for k in _SETTING_NAMES
-        if k not in overridden and getattr(own, k) != getattr(first, k)
-    ]
+def _settings_key(st: EvaluationSettings) -> tuple:
+    """What of a design's settings determines its numbers (not the sources), hashable."""
+    return tuple((k, getattr(st, k)) for k in _SETTING_NAMES)
+
+
+def _settings_notes(own: EvaluationSettings, first: EvaluationSettings, ref: str, *, short: bool = False):
+    """Where a design's own [evaluation] (with which it is evaluated) differs from the
+    first design's: a note (a tuple of one text, or ()); short: the bare list ("" if none)."""
+    diff = [f"{k} {getattr(own, k)!r} (where {ref} has {getattr(first, k)!r})"
+            for k in _SETTING_NAMES if getattr(own, k) != getattr(first, k)]
+    if short:
+        return ", ".join(diff)
     if not diff:
         return ()
-    return (f"own [evaluation] differs, compared with the settings of {ref}: " + ", ".join(diff),)
+    return ("evaluated with its own [evaluation], which differs from the first design's: " + ", ".join(diff)
+            + f"; basis {own.evaluation_basis.name}",)
 
 
-def compare_designs(
-    designs: Sequence[Design],
-    *,
-    sources: Sequence[str] | None = None,
-    speed_kmh: float | None = None,
-    speeds_kmh: Sequence[float] | None = None,
-    track: str | None = None,
-    axis_factors: str | None = None,
-    n_jobs: int = 2,
-    backend: str = "loky",
-    hunting: bool = True,
-    progress: bool = False,
-    position: str | None = None,
-) -> CompareTable:
-    """Evaluate ``designs`` with common settings and tabulate them (first = reference).
+def _passes(base, names, X, metric_outputs, av, extra, hunting, search, run) -> dict:
+    """The engine passes of one group of designs (rows X of ``base``): metrics, carbody
+    modes, the hunting search and a_v at each further speed."""
+    from .engine import HUNTING, SPEED, RideFunction, evaluate_batch
 
-    designs: loaded Designs; sources: how each was given (default: its name).
-    speed_kmh, track, axis_factors: override the first design's settings for all
-    (km/h, a track spectrum name, a set of ``ridecore.iso2631.AXIS_FACTORS``).
-    speeds_kmh: also a_v at each of these speeds (km/h).
-    n_jobs, backend: the engine's workers and backend (``evaluate_batch``; a
-    compare within one engine chunk runs in this process).  hunting: compute the
-    hunting speed (one batched search).  position: the seat and floor columns at
-    an EN 12299 position or at each design's worst one (module docstring; None:
-    at each design's reference seat).  The designs are rows of one
-    RideFunction (module docstring); identical designs are evaluated once.
-    Returns a CompareTable; a design that cannot be evaluated keeps its row with
-    the engine's typed failure in ``error`` instead of raising.
-    """
-    from . import iso2631
-    from .engine import HUNTING, SPEED, HuntingSearch, Progress, RideFunction, evaluate_batch
-    from .track import get_spectrum
-
-    designs = list(designs)
-    if not designs:
-        raise ParameterError("designs: expected at least one design, got none")
-    sources = [d.name for d in designs] if sources is None else list(sources)
-    if len(sources) != len(designs):
-        raise ParameterError(
-            f"sources: expected one per design ({len(designs)}), got {len(sources)}"
-        )
-    if int(n_jobs) < 1:
-        raise ParameterError(f"jobs: expected at least 1 worker, got {n_jobs}")
-    speeds = check_speeds(speeds_kmh)
-    if position is not None:
-        check_choice(position, "position", POSITIONS)
-    changes: dict = {}
-    if speed_kmh is not None:
-        changes["speed_kmh"] = check_positive(speed_kmh, "speed_kmh", "km/h")
-    if track is not None:
-        get_spectrum(track)  # one clear error here instead of the same one in every row
-        changes["track"] = track
-    if axis_factors is not None:
-        changes["axis_factors"] = check_choice(axis_factors, "axis_factors", iso2631.AXIS_FACTORS)
-    common = designs[0].settings.replace(**changes) if changes else designs[0].settings
-    get_spectrum(common.track)
-    factors = dict(iso2631.AXIS_FACTORS[common.axis_factors])
-
-    base, names, X, which = _as_rows(designs, common)
-    U = X.shape[0]
-    search = HuntingSearch()
-    extra = tuple(v for v in speeds if v != common.speed_kmh)  # the main speed is the main pass
-    bar = Progress(U * (2 + bool(hunting)) + U * len(extra), label="evaluations", enabled=progress)
-    run = dict(n_jobs=int(n_jobs), backend=backend, progress=bar)
-    metric_outputs = _metric_outputs(position)
-    av = "a_v" if position is None else f"a_v{_SEP}{position}"
     passes = {"metrics": evaluate_batch(RideFunction(base, names, metric_outputs), X, **run),
               "modes": evaluate_batch(CarbodyModes(base, names), X, **run)}
     if hunting:
         passes["hunting"] = evaluate_batch(RideFunction(base, names, (HUNTING,), hunting=search), X, **run)
     if extra:  # a_v at every further speed: the speed as a column of X, one pass per speed
+        U = X.shape[0]
         Xs = np.column_stack([np.repeat(X, len(extra), axis=0), np.tile(extra, U)])
         passes["speeds"] = evaluate_batch(RideFunction(base, names + (SPEED,), (av,)), Xs, **run)
+    return passes
+
+
+def _group_rows(passes, metric_outputs, U, speeds, extra, speed_kmh, hunting, search) -> list:
+    """One CompareRow (without design, source) per distinct row of a group's passes."""
+    from . import iso2631
 
     results = []
     for u in range(U):
@@ -834,7 +797,7 @@ def compare_designs(
                 values["hunting_speed_kmh"] = float(h.Y[u, 0])
         avs = []
         for v in speeds:
-            if v == common.speed_kmh:
+            if v == speed_kmh:
                 avs.append(SpeedValue(v, values.get("a_v", math.nan), error))
                 continue
             k = u * len(extra) + extra.index(v)
@@ -844,16 +807,108 @@ def compare_designs(
                 notes.append(f"a_v at {v:g} km/h: {e}")
         results.append(CompareRow(design="", source="", working_space_pct=ws, a_v_speeds=tuple(avs),
                                   error=error, notes=tuple(notes), **values))
+    return results
+
+
+def compare_designs(
+    designs: Sequence[Design],
+    *,
+    sources: Sequence[str] | None = None,
+    speed_kmh: float | None = None,
+    speeds_kmh: Sequence[float] | None = None,
+    track: str | None = None,
+    axis_factors: str | None = None,
+    n_jobs: int = 2,
+    backend: str = "loky",
+    hunting: bool = True,
+    progress: bool = False,
+    position: str | None = None,
+) -> CompareTable:
+    """Evaluate ``designs`` with common settings and tabulate them (first = reference).
+
+    designs: loaded Designs; sources: how each was given (default: its name).
+    speed_kmh, track, axis_factors: override the first design's settings for all
+    (km/h, a track spectrum name, a set of ``ridecore.iso2631.AXIS_FACTORS``).
+    speeds_kmh: also a_v at each of these speeds (km/h).
+    n_jobs, backend: the engine's workers and backend (``evaluate_batch``; a
+    compare within one engine chunk runs in this process).  hunting: compute the
+    hunting speed (one batched search).  position: the seat and floor columns at
+    an EN 12299 position or at each design's worst one (module docstring; None:
+    at each design's reference seat).  The designs are rows of one
+    RideFunction (module docstring); identical designs are evaluated once.
+    Returns a CompareTable; a design that cannot be evaluated keeps its row with
+    the engine's typed failure in ``error`` instead of raising.
+    """
+    from . import iso2631
+    from .engine import HuntingSearch, Progress
+    from .track import get_spectrum
+
+    designs = list(designs)
+    if not designs:
+        raise ParameterError("designs: expected at least one design, got none")
+    sources = [d.name for d in designs] if sources is None else list(sources)
+    if len(sources) != len(designs):
+        raise ParameterError(
+            f"sources: expected one per design ({len(designs)}), got {len(sources)}"
+        )
+    if int(n_jobs) < 1:
+        raise ParameterError(f"jobs: expected at least 1 worker, got {n_jobs}")
+    speeds = check_speeds(speeds_kmh)
+    if position is not None:
+        check_choice(position, "position", POSITIONS)
+    changes: dict = {}
+    if speed_kmh is not None:
+        changes["speed_kmh"] = check_positive(speed_kmh, "speed_kmh", "km/h")
+    if track is not None:
+        get_spectrum(track)  # one clear error here instead of the same one in every row
+        changes["track"] = track
+    if axis_factors is not None:
+        changes["axis_factors"] = check_choice(axis_factors, "axis_factors", iso2631.AXIS_FACTORS)
+    # each design with its own [evaluation] (the caller's changes applied to all):
+    # designs of equal settings are rows of one model, each group one set of passes
+    own = [d.settings.replace(**changes) if changes else d.settings for d in designs]
+    common = own[0]
+    for st in dict.fromkeys(map(_settings_key, own)):
+        get_spectrum(dict(st)["track"])
+    factors = dict(iso2631.AXIS_FACTORS[common.axis_factors])
+    search = HuntingSearch()
+    groups: dict[tuple, list[int]] = {}
+    for i, st in enumerate(own):
+        groups.setdefault(_settings_key(st), []).append(i)
+    n_bar = 0
+    plans = []
+    for idx in groups.values():
+        base, names, X, which = _as_rows([designs[i] for i in idx], own[idx[0]])
+        extra = tuple(v for v in speeds if v != own[idx[0]].speed_kmh)  # the main speed is the main pass
+        plans.append((idx, base, names, X, which, extra))
+        n_bar += X.shape[0] * (2 + bool(hunting)) + X.shape[0] * len(extra)
+    bar = Progress(n_bar, label="evaluations", enabled=progress)
+    run = dict(n_jobs=int(n_jobs), backend=backend, progress=bar)
+    metric_outputs = _metric_outputs(position)
+    av = "a_v" if position is None else f"a_v{_SEP}{position}"
+    by_design: dict[int, CompareRow] = {}
+    summaries: dict[str, str] = {}
+    all_names: tuple[str, ...] = ()
+    for idx, base, names, X, which, extra in plans:
+        passes = _passes(base, names, X, metric_outputs, av, extra, hunting, search, run)
+        results = _group_rows(passes, metric_outputs, X.shape[0], speeds, extra, base.settings.speed_kmh,
+                              hunting, search)
+        for i, u in zip(idx, which):
+            by_design[i] = results[u]
+        tag = "" if len(plans) == 1 else f" [{designs[idx[0]].name}'s settings]"
+        summaries.update({f"{k}{tag}": r.summary() for k, r in passes.items()})
+        all_names += tuple(n for n in names if n not in all_names)
 
     rows = []
-    for d, src, u in zip(designs, sources, which):
-        notes = _settings_notes(d.settings, designs[0].settings, designs[0].name, tuple(changes))
-        rows.append(dataclasses.replace(results[u], design=d.name, source=str(src),
-                                        notes=notes + results[u].notes))
+    for i, (d, src) in enumerate(zip(designs, sources)):
+        notes = _settings_notes(own[i], common, designs[0].name)
+        r = by_design[i]
+        rows.append(dataclasses.replace(r, design=d.name, source=str(src), notes=notes + r.notes))
     table = CompareTable(
         rows=tuple(rows), settings=common, settings_from=designs[0].name,
         axis_factors=factors, speeds_kmh=speeds, hunting_v_max_kmh=search.v_max_kmh,
-        varied=names, evaluation={k: r.summary() for k, r in passes.items()}, position=position,
+        varied=all_names, evaluation=summaries, position=position,
+        own_settings=tuple(_settings_notes(st, common, designs[0].name, short=True) for st in own),
     )
     cols = table.columns()
     rows = [dataclasses.replace(r, change_pct=_change_pct(r, rows[0], cols)) for r in rows]

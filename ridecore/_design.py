@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
+from ._basis import BASES, DEFAULT_BASIS, EvaluationBasis, basis_for, basis_named
 from ._components import (
     COMPONENTS,
     Domain,
@@ -114,8 +115,11 @@ class EvaluationSettings:
     lateral_cross / vertical_cross: how the left/right cross-spectra are used
     ("as-given", "coherence-limit", "swap", "uncorrelated"); gamma_max is the
     coherence limit (dimensionless) used by "coherence-limit".
-    axis_factors: name of the ISO 2631-1 axis-factor set for a_v.
-    f_min_hz, f_max_hz: frequency range of the comfort metrics, Hz.
+    basis: the evaluation basis (ridecore._basis.BASES: how the comfort numbers
+    are formed; default "iso2631-1-comfort", the standard's); axis_factors,
+    f_min_hz, f_max_hz: the basis's axis-factor set and nominal band (Hz), which a
+    file may change (the basis is then a variant named after the change,
+    :attr:`evaluation_basis`).
     track_elements: "none", "paper" or "per-wheelset".
     bump_stop_reference: "free-length" (clearance d minus the static deflection)
     or "equilibrium" (clearance d from the static position).
@@ -136,7 +140,13 @@ class EvaluationSettings:
     track_elements: str
     bump_stop_reference: str
     gravity_stiffness: str = OPTIONAL_SETTINGS["gravity_stiffness"][0]
+    basis: str = DEFAULT_BASIS
     sources: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def evaluation_basis(self) -> EvaluationBasis:
+        """The basis the comfort numbers are formed on (ridecore._basis.basis_for)."""
+        return basis_for(self.basis, self.f_min_hz, self.f_max_hz, self.axis_factors)
 
     def __post_init__(self) -> None:
         check_positive(self.speed_kmh, "speed_kmh", "km/h")
@@ -149,6 +159,7 @@ class EvaluationSettings:
                 f"frequency range: expected f_min_hz < f_max_hz, got "
                 f"[{self.f_min_hz:g}, {self.f_max_hz:g}] Hz"
             )
+        check_choice(self.basis, "basis", BASES)
         check_choice(self.track_elements, "track_elements", TRACK_ELEMENT_CHOICES)
         check_choice(self.bump_stop_reference, "bump_stop_reference", BUMP_STOP_REFERENCES)
         check_choice(self.gravity_stiffness, "gravity_stiffness", GRAVITY_STIFFNESS_CHOICES)
@@ -171,13 +182,30 @@ class EvaluationSettings:
         return (_settings_from_state, (state,))
 
     def replace(self, **changes) -> EvaluationSettings:
+        """A copy with ``changes``; a new ``basis`` brings its own band and axis
+        factors unless the same call changes them too."""
         unknown = [k for k in changes if k not in _SETTING_NAMES]
         if unknown:
             check_name(unknown[0], _SETTING_NAMES, "evaluation setting")
-        return dataclasses.replace(self, **changes)
+        sources = dict(self.sources)
+        if "basis" in changes and changes["basis"] != self.basis:
+            b = basis_named(changes["basis"])
+            for key in _BASIS_SETTINGS:
+                if key not in changes:
+                    changes[key] = getattr(b, key)
+                    sources[key] = _from_basis(b.name)
+        return dataclasses.replace(self, **changes, sources=MappingProxyType(sources))
 
 
 _SETTING_NAMES = tuple(f.name for f in dataclasses.fields(EvaluationSettings) if f.name != "sources")
+#: the settings an evaluation basis defines (a file may change them: a variant basis)
+_BASIS_SETTINGS = ("f_min_hz", "f_max_hz", "axis_factors")
+#: the source of a setting taken from the basis (so a derived design re-derives it)
+_FROM_BASIS = "from the evaluation basis "
+
+
+def _from_basis(name: str) -> str:
+    return f"{_FROM_BASIS}{name} (ridecore._basis.BASES)"
 
 
 @dataclass(frozen=True)
@@ -459,6 +487,7 @@ def _load(path: Path, seen: tuple[Path, ...]) -> Design:
         if key not in settings_vals:
             settings_vals[key] = value
             sources[key] = why
+    _basis_settings(settings_vals, sources, raw_eval)
     missing_s = [k for k in _SETTING_NAMES if k not in settings_vals]
     if missing_s:
         raise ParameterError(
@@ -474,6 +503,34 @@ def _load(path: Path, seen: tuple[Path, ...]) -> Design:
         return _make_design(name, description, ordered, settings, base=base_ref, path=str(path))
     except ParameterError as err:
         raise ParameterError(f"{where}: {err}") from None
+
+
+def _basis_settings(vals: dict, sources: dict, raw: Mapping) -> None:
+    """Fill the basis and the settings it defines (in place).  A file that names a
+    basis gets its band and axis factors unless it states its own (a variant basis);
+    a file that names none gets the standard's comfort basis, except a file written
+    before bases existed, which states f_min_hz, f_max_hz or axis_factors: it keeps
+    the band-edge integration it was written for (the paper's basis, with its own
+    values: a variant where they differ)."""
+    if "basis" in raw:  # a basis named here: values inherited from a base's basis are re-derived
+        for key in _BASIS_SETTINGS:
+            if key not in raw and str(sources.get(key, "")).startswith(_FROM_BASIS):
+                del vals[key]
+    elif "basis" not in vals:
+        stated = [k for k in _BASIS_SETTINGS if k in vals]
+        if stated:
+            vals["basis"] = "paper"
+            sources["basis"] = (f"inferred: the file states {', '.join(stated)} and no basis (written before "
+                                "evaluation bases existed), so its band is integrated between band edges as then "
+                                "(the paper's basis); name a basis to change it")
+        else:
+            vals["basis"] = DEFAULT_BASIS
+            sources["basis"] = "default: the standard's comfort basis, ISO 2631-1:1997 8.2 (ridecore._basis)"
+    b = basis_named(vals["basis"])
+    for key in _BASIS_SETTINGS:
+        if key not in vals:
+            vals[key] = getattr(b, key)
+            sources[key] = _from_basis(b.name)
 
 
 def _setting_value(key: str, value, where: str):

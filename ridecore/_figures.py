@@ -25,7 +25,8 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 __all__ = ["FIGURE_FORMATS", "DPI_RANGE", "FigureOptions", "new_figure", "save_figure",
-           "add_figure_arguments", "add_axis_factors_argument", "check_axis_factors", "figure_options",
+           "add_figure_arguments", "add_axis_factors_argument", "apply_basis_arguments", "check_axis_factors",
+           "figure_options",
            "seat_psd_figure", "band_figure", "transmissibility_figure"]
 
 #: the file formats a figure can be written in (matplotlib's Agg, SVG and PDF backends)
@@ -101,11 +102,32 @@ def figure_options(args) -> FigureOptions | None:
 
 
 def add_axis_factors_argument(p) -> None:
-    """--axis-factors NAME: the ISO 2631-1 axis-factor set of a_v
-    (:data:`ridecore.iso2631.AXIS_FACTORS`; default: the design's)."""
+    """--basis NAME (the evaluation basis, ridecore._basis.BASES; default: the
+    design's) and --axis-factors NAME (the ISO 2631-1 axis-factor set of a_v,
+    :data:`ridecore.iso2631.AXIS_FACTORS`; default: the basis's)."""
+    from ._basis import BASES
+
+    p.add_argument("--basis", default=None, metavar="|".join(BASES),
+                   help="evaluation basis: how the comfort numbers are formed (default: the design's "
+                        "[evaluation] basis, iso2631-1-comfort unless the file names another); "
+                        "'paper' reproduces the paper's numbers")
     p.add_argument("--axis-factors", default=None, metavar="|".join(iso2631.AXIS_FACTORS),
-                   help="ISO 2631-1 axis factors k_x, k_y, k_z of a_v (default: the design's "
-                        "[evaluation] axis_factors); the result states the set used")
+                   help="ISO 2631-1 axis factors k_x, k_y, k_z of a_v (default: the basis's); a "
+                        "set other than the basis's makes a variant basis, named in every result")
+
+
+def apply_basis_arguments(design, args):
+    """``design`` with the --basis and --axis-factors of ``args`` applied (in that
+    order: a basis brings its own axis factors); ParameterError naming the option."""
+    basis = getattr(args, "basis", None)
+    if basis is not None:
+        from ._basis import BASES
+
+        design = design.with_settings(basis=check_choice(basis, "--basis", BASES))
+    factors = check_axis_factors(getattr(args, "axis_factors", None))
+    if factors is not None:
+        design = design.with_settings(axis_factors=factors)
+    return design
 
 
 def check_axis_factors(name: str | None) -> str | None:

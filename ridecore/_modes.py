@@ -100,15 +100,24 @@ class OverdampedRoot:
 @dataclass(frozen=True)
 class ModalAnalysis:
     """The eigenvalues of a model, split: oscillatory modes (complex pairs, by
-    undamped frequency, lowest first) and over-damped real roots (by time
-    constant, slowest first)."""
+    undamped frequency, lowest first), critically damped pairs (zeta >=
+    CRITICAL_ZETA: a double real root that rounding splits into a pair; no
+    oscillation) and over-damped real roots (by time constant, slowest first)."""
 
     modes: tuple[Mode, ...]
     overdamped: tuple[OverdampedRoot, ...]
+    critical: tuple[Mode, ...] = ()
 
     def to_dict(self) -> dict:
         return {"modes": [m.to_dict() for m in self.modes],
+                "critically_damped": [m.to_dict() for m in self.critical],
                 "overdamped": [r.to_dict() for r in self.overdamped]}
+
+
+#: damping ratio from which a complex pair is critically damped, not a mode: 0.9995
+#: prints as 1.000 at the tables' precision, and its damped frequency is below 3.2 %
+#: of f_n (sqrt(1 - zeta^2)): no oscillation can be seen in a decay of e^(-zeta w t)
+CRITICAL_ZETA = 0.9995
 
 
 def modal_analysis(model, *, min_hz: float = 1e-6) -> ModalAnalysis:
@@ -141,7 +150,8 @@ def modal_analysis(model, *, min_hz: float = 1e-6) -> ModalAnalysis:
                                        dof=dof, label=dof_label(dof), share=float(share[k])))
     osc.sort(key=lambda m: m.f_hz)
     over.sort(key=lambda r: -r.time_constant_s)
-    return ModalAnalysis(tuple(osc), tuple(over))
+    crit = tuple(m for m in osc if m.zeta >= CRITICAL_ZETA)
+    return ModalAnalysis(tuple(m for m in osc if m.zeta < CRITICAL_ZETA), tuple(over), crit)
 
 
 def modes(model, *, min_hz: float = 1e-6) -> list[Mode]:
@@ -162,6 +172,17 @@ class HuntingResult:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+    def report(self) -> dict:
+        """As reported: {"hunting_speed_kmh": v} or, where the search found none,
+        {"hunting_speed_kmh": None, "hunting_stable_to_kmh": v_max} (a bound, never a value)."""
+        if self.speed_kmh is None:
+            return {"hunting_speed_kmh": None, "hunting_stable_to_kmh": self.v_max_kmh}
+        return {"hunting_speed_kmh": self.speed_kmh}
+
+    def text(self) -> str:
+        """"292.2 km/h", or ">= 500 km/h" where the search found no instability."""
+        return f">= {self.v_max_kmh:g} km/h" if self.speed_kmh is None else f"{self.speed_kmh:.1f} km/h"
 
 
 def _block_state_matrices(m):

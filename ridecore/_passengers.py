@@ -34,7 +34,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ._design import Design, load_design
-from ._evaluate import DEFAULT_N_FREQ, frequency_grid, input_psd, metric_arrays
+from ._evaluate import DEFAULT_N_FREQ, frequency_grid, grid_key, input_psd, metric_arrays
 from ._model import Model, build_model, dof_selectors, kmh_to_m_s
 from ._positions import (
     _OUTPUTS,
@@ -231,7 +231,7 @@ def coupled_position_metrics(
     model = _coupled_fitting(design, [(p.x_m, p.y_m) for p in pos], speed, int(n_freq), 6 * len(pos),
                              passenger_scale=passenger_scale, merge_places=merge_places)
     s = design.settings
-    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
+    f_key = grid_key(s, n_freq)
     f = frequency_grid(*f_key)
     Sq = input_psd(track_name, f_key, kmh_to_m_s(speed), tuple(model.wheelset_x_m), s.lateral_cross,
                    s.vertical_cross, s.gamma_max)

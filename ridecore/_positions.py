@@ -29,15 +29,16 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from . import iso2631
 from ._assembly import Assembly, Body, Ground, par
+from ._basis import basis_for
 from ._components import SEAT_X, SEAT_Y, HumanBody, Seat
 from ._design import Design, load_design
-from ._evaluate import DEFAULT_N_FREQ, frequency_grid, input_psd, metric_arrays
+from ._evaluate import DEFAULT_N_FREQ, frequency_grid, grid_key, input_psd, metric_arrays
 from ._frf import frf
 from ._model import HUMAN_SEGMENTS, Model, _add_human, build_model, dof_selectors, kmh_to_m_s
 from ._response import lagged_response
@@ -132,7 +133,8 @@ class PositionMetrics:
     comfort: ISO 2631-1 Annex C labels of a_v.  At the floor: sperling_z,
     sperling_y (Sperling's Wz, 1) and n_mv (EN 12299 mean comfort index without
     the longitudinal axis, 1).  coupling: "one-way" (the seats ride on the floor
-    motion; their reaction on the carbody is neglected).
+    motion; their reaction on the carbody is neglected).  basis: the evaluation
+    basis every number is formed on (ridecore._basis.EvaluationBasis.to_dict).
     """
 
     design: str
@@ -150,6 +152,7 @@ class PositionMetrics:
     sperling_y: np.ndarray
     n_mv: np.ndarray
     coupling: str = "one-way"
+    basis: Mapping = field(default_factory=dict)
 
     @classmethod
     def from_arrays(cls, design: Design, speed_kmh: float, track: str, axis_factors: str,
@@ -163,7 +166,9 @@ class PositionMetrics:
             names=tuple(p.name for p in positions), x_m=np.array([p.x_m for p in positions]),
             y_m=np.array([p.y_m for p in positions]), a_wz=arrays["a_wz"], a_wy=arrays["a_wy"], a_v=a_v,
             comfort=tuple(iso2631.comfort_label(v) for v in a_v), sperling_z=arrays["sperling_z"],
-            sperling_y=arrays["sperling_y"], n_mv=arrays["n_mv"], coupling=coupling)
+            sperling_y=arrays["sperling_y"], n_mv=arrays["n_mv"], coupling=coupling,
+            basis=basis_for(design.settings.basis, design.settings.f_min_hz, design.settings.f_max_hz,
+                            axis_factors).to_dict())
 
     def __getitem__(self, name: str) -> dict:
         """The metrics of one position by name, as a dict of floats."""
@@ -185,8 +190,8 @@ class PositionMetrics:
         units, positions: [{name, x_m, y_m, a_wz, ...}, ...]} (every number finite)."""
         rows = [self._row(i) for i in range(len(self.names))]
         return {"design": self.design, "speed_kmh": float(self.speed_kmh), "track": self.track,
-                "axis_factors": self.axis_factors, "coupling": self.coupling, "units": dict(UNITS),
-                "positions": rows}
+                "axis_factors": self.axis_factors, "basis": dict(self.basis), "coupling": self.coupling,
+                "units": dict(UNITS), "positions": rows}
 
 
 #: the unit of each per-position value (to_dict)
@@ -351,7 +356,7 @@ def _position_pass(design, ov, pos, speed, track_name, factor_set, n_freq) -> di
     s = design.settings
     model = build_model(design, speed, overrides=ov)
     lead = model.M.shape[:-2]  # () for one design, (b,) for a batch
-    f_key = (s.f_min_hz, s.f_max_hz, n_freq)
+    f_key = grid_key(s, n_freq)
     f = frequency_grid(*f_key)
     Sq = input_psd(track_name, f_key, kmh_to_m_s(speed), tuple(model.wheelset_x_m), s.lateral_cross,
                    s.vertical_cross, s.gamma_max)

@@ -9,6 +9,7 @@ from ridecore import (
     ParameterError,
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     check_axis_factors,
     figure_options,
     json_text,
@@ -72,10 +73,10 @@ def run(args) -> int:
     figs = figure_options(args)  # checked before anything is loaded or created
     check_axis_factors(args.axis_factors)
     study = load_study(args.study)
-    if args.axis_factors is not None:
-        # the engine reads the design's set; the study hash covers the design's settings,
-        # so --resume never mixes rows of two sets
-        study = dataclasses.replace(study, design=study.design.with_settings(axis_factors=args.axis_factors))
+    if args.axis_factors is not None or args.basis is not None:
+        # the engine reads the design's basis; the study hash covers the design's settings,
+        # so --resume never mixes rows of two bases
+        study = dataclasses.replace(study, design=apply_basis_arguments(study.design, args))
     factor_set = study.design.settings.axis_factors
     given, n = None, args.n
     if args.given is not None:

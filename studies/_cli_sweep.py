@@ -16,6 +16,7 @@ from ridecore import (
     ParameterError,
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     check_axis_factors,
     check_domain,
     check_name,
@@ -103,8 +104,7 @@ def run(args) -> int:
     figs = figure_options(args)  # checked before anything is loaded or created
     check_axis_factors(args.axis_factors)
     design = load_design(args.design)
-    if args.axis_factors is not None:  # the engine reads the design's set
-        design = design.with_settings(axis_factors=args.axis_factors)
+    design = apply_basis_arguments(design, args)  # the engine reads the design's basis
     backend, jobs = resolve_backend(args.backend, args.scheduler, args.jobs)
     outputs = check_outputs(args.outputs or DEFAULT_OUTPUTS, "--output")
     if args.max_evaluations is not None and args.max_evaluations < 1:

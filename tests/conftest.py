@@ -12,7 +12,10 @@ from ridecore._model import Model, build_model
 
 @pytest.fixture(scope="session")
 def paper():
-    return load_design("paper")
+    """The paper design on the paper's evaluation basis (k_y = 1.4, 1-80 Hz between band
+    edges): the basis the numbers of docs/VALIDATION.md and the older tests are formed
+    on.  Tests of the shipped default basis load ``load_design("paper")`` themselves."""
+    return load_design("paper").with_settings(basis="paper")
 
 
 @pytest.fixture(scope="session")

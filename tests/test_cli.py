@@ -39,7 +39,9 @@ def test_run_json_has_the_required_keys_and_writes_files(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert REQUIRED_KEYS <= set(data)
     assert data["dof_counts"] == {"track": 4, "vehicle": 40, "human": 10}
-    assert data["axis_factors"] == {"y": 1.4, "z": 1.0}
+    # the standard's comfort basis by default: k = 1 on the seat surface (ISO 2631-1 8.2.3)
+    assert data["axis_factors"] == {"x": 1.0, "y": 1.0, "z": 1.0}
+    assert data["basis"]["name"] == "iso2631-1-comfort" and data["basis"]["band_limiting"] == "filters"
     (run_dir,) = list(tmp_path.iterdir())
     for name in ("metrics.json", "bands.csv", "psd.csv", "seat_psd.png", "weighted_bands.png",
                  "transmissibility.png"):
@@ -54,11 +56,20 @@ def test_runs_never_overwrite(tmp_path, capsys):
 
 
 def test_run_table_shows_paper_values(tmp_path, capsys):
-    assert main(["run", "paper", "--no-figures", "--out", str(tmp_path)]) == 0
+    # the paper's column only beside numbers on the paper's basis, one flag away
+    assert main(["run", "paper", "--no-figures", "--basis", "paper", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "DoF: 54 = track 4 + vehicle 40 + human 10" in out
     assert "hunting critical speed" in out and "carbody bounce" in out
     assert "1.240" in out and "uncomfortable" in out  # the paper's column
+    assert "basis paper" in out
+
+
+def test_run_leads_with_the_standard_basis_and_no_paper_column(tmp_path, capsys):
+    assert main(["run", "paper", "--no-figures", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "basis iso2631-1-comfort" in out and "1.240" not in out
+    assert "EN 12299 N_MV (floor, P95 of 5 s)" in out and "--basis paper" in out
 
 
 @pytest.mark.parametrize(

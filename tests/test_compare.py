@@ -32,8 +32,9 @@ REL_ROUNDOFF = 1e-9
 
 @pytest.fixture(scope="module")
 def soft():
-    # shipped demo variant: paper with k_56_z 30 % lower (base = "paper")
-    return load_design("paper-soft-primary")
+    # shipped demo variant: paper with k_56_z 30 % lower (base = "paper"), on the paper
+    # fixture's basis (compare evaluates each design with its own settings)
+    return load_design("paper-soft-primary").with_settings(basis="paper")
 
 
 @pytest.fixture(scope="module")
@@ -247,8 +248,9 @@ def test_compare_at_bogie_1_holds_the_position_metrics_there(tmp_path, paper, so
     assert rc == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["position"] == "bogie_1"
-    own = compare_designs([paper, soft], hunting=False)
-    for k, d in enumerate((paper, soft)):
+    shipped = (load_design("paper"), load_design("paper-soft-primary"))  # as the command loads them
+    own = compare_designs(list(shipped), hunting=False)
+    for k, d in enumerate(shipped):
         row, at = doc["rows"][k], position_metrics(d)["bogie_1"]
         for key in ("a_wz", "a_wy", "a_v", "sperling_z", "sperling_y", "n_mv"):
             assert row[key] == pytest.approx(at[key], rel=REL_POSITION), key

@@ -27,7 +27,8 @@ FACTORS = (0.85, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
 
 @pytest.fixture(scope="module")
 def paper():
-    return ridecore.load_design("paper")
+    # the regression pins (tests/test_regression.py) are on the paper's basis
+    return ridecore.load_design("paper").with_settings(basis="paper")
 
 
 @pytest.fixture(scope="module")

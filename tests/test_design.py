@@ -112,7 +112,7 @@ def test_base_inheritance_overrides_one_value(paper, tmp_path):
     differ = {k for k in paper.parameters if d[k] != paper[k]}
     assert differ == {"k_56_z"}
     assert list(d.parameters) == list(paper.parameters)  # canonical order kept
-    assert d.settings == paper.settings
+    assert d.settings == load_design("paper").settings  # the base file's own (the fixture is on the paper basis)
 
 
 def test_base_chain_relative_path_and_settings_override(paper, tmp_path):

@@ -305,13 +305,13 @@ def test_fresh_arrays_may_be_edited_without_effect_on_later_calls(name):
 
 
 def test_scaling_the_wk_weights_in_place_leaves_a_later_a_wz_alone():
-    d = ridecore.load_design("paper")
+    d = ridecore.load_design("paper").with_settings(basis="paper")  # PAPER_A_WZ's basis
     assert f"{ridecore.evaluate(d).a_wz:.4g}" == f"{PAPER_A_WZ:.4g}"
     f = np.geomspace(0.5, 80.0, 200)
     for w in (iso2631.weighting("Wk", f), ridecore.weighting("Wk", f),
               iso2631.band_weights("Wk", iso2631.third_octave_bands(1.0, 80.0))):
         w *= 2  # fresh arrays: allowed, and private to this caller
-    assert f"{ridecore.evaluate(ridecore.load_design('paper')).a_wz:.4g}" == f"{PAPER_A_WZ:.4g}"
+    assert f"{ridecore.evaluate(d).a_wz:.4g}" == f"{PAPER_A_WZ:.4g}"
 
 
 def test_cached_band_weights_and_quadrature_are_read_only(paper):
@@ -335,7 +335,7 @@ def test_a_cached_models_selector_rows_are_read_only():
     """Every model of one geometry shares its assembly's selector rows (cached per
     geometry): an edit by one caller would move every later output.  The mapping
     refuses changes, the rows refuse writes, and a copy is the caller's own."""
-    d = ridecore.load_design("paper")
+    d = ridecore.load_design("paper").with_settings(basis="paper")  # PAPER_A_WZ's basis
     m = ridecore.build_model(d)
     with pytest.raises(TypeError, match="cached and shared"):
         m.selectors["seat_z"] = np.zeros(m.n_dof)

@@ -18,7 +18,7 @@ def paper_analysis():
 
 def _assess(a):
     sp, m = a.spectra, a.metrics
-    q = quadrature((m.f_min_hz, m.f_max_hz, int(m.n_freq))).comfort
+    q = quadrature((m.f_min_hz, m.f_max_hz, int(m.n_freq), m.basis["band_limiting"])).comfort
     psd = {k: sp.psd_acc(k) for k in ("floor_y", "floor_z", "seat_y", "seat_z")}
     return iso2631.iso2631_4(sp.f_hz, psd, weights=q), psd, q
 

@@ -160,8 +160,9 @@ def test_the_design_setting_adds_the_term_to_every_build(tmp_path):
     # exactly the term, nothing else moved: equal to round-off of the sum (1e-9 of ~1e6 N/m)
     np.testing.assert_allclose(m1.K, m0.K + gravity_stiffness(m0), rtol=0, atol=1e-6)
     np.testing.assert_array_equal(m1.M, m0.M)
-    # the paper-coach effect docs/MODEL.md states: a_wy -0.50 %, a_v -0.41 % (0.02 % of rounding)
-    a0, a1 = ridecore.evaluate(paper), ridecore.evaluate(on)
+    # the paper-coach effect docs/MODEL.md states on the paper's basis: a_wy -0.50 %, a_v -0.41 %
+    # (0.02 % of rounding)
+    a0, a1 = (ridecore.evaluate(d.with_settings(basis="paper")) for d in (paper, on))
     assert a1.a_wy / a0.a_wy - 1 == pytest.approx(-0.0050, abs=2e-4)
     assert a1.a_v / a0.a_v - 1 == pytest.approx(-0.0041, abs=2e-4)
     # a complete file without the key loads with the paper's model (its source says why)

@@ -10,7 +10,7 @@ import pytest
 import ridecore
 from ridecore._frf import check_stability, frf, state_matrix
 from ridecore._model import build_model
-from ridecore._modes import hunting_speed, modal_analysis, modes
+from ridecore._modes import CRITICAL_ZETA, hunting_speed, modal_analysis, modes
 from ridecore._validation import UnstableSystemError
 
 # Rigid carbody modes of a passenger coach on its secondary suspension lie at
@@ -58,8 +58,11 @@ def test_overdamped_roots_are_listed_apart_as_time_constants(paper_model):
     kept = lam[np.abs(lam) >= 2 * np.pi * 1e-6]
     # LAPACK returns the real eigenvalues of a real matrix with Im exactly 0
     real = kept[kept.imag == 0]
-    assert len(eig.modes) == (kept.imag > 0).sum() and len(eig.overdamped) == real.size > 0
-    assert all(0 < m.zeta < 1 for m in eig.modes)  # stable, under-damped
+    # a pair rounded apart from a double real root (zeta >= CRITICAL_ZETA) is critically
+    # damped, listed apart: not a mode
+    assert len(eig.modes) + len(eig.critical) == (kept.imag > 0).sum() and len(eig.overdamped) == real.size > 0
+    assert all(0 < m.zeta < CRITICAL_ZETA for m in eig.modes)  # stable, under-damped
+    assert all(CRITICAL_ZETA <= m.zeta < 1 for m in eig.critical) and len(eig.critical) == 1  # wheelset 4 sway
     assert modes(paper_model) == list(eig.modes)
     for m in eig.modes:
         # |lam|^2 = (Im lam)^2 + (Re lam)^2: f_n^2 = f_d^2 + (zeta f_n)^2 (written

@@ -98,7 +98,8 @@ def test_run_writes_figures_in_the_format_asked(tmp_path, capsys):
 
 
 def test_run_paper_opens_with_the_plain_explanation(tmp_path, capsys):
-    assert main(["run", "paper", "--no-figures", "--out", str(tmp_path)]) == 0
+    # the paper's numbers beside ours only on the paper's basis (the one they are formed on)
+    assert main(["run", "paper", "--no-figures", "--basis", "paper", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     first = out.split("\n\n", 1)[0]
     assert first.startswith("Why these numbers differ from the paper's")
@@ -108,10 +109,13 @@ def test_run_paper_opens_with_the_plain_explanation(tmp_path, capsys):
     assert main(["run", "paper", "--no-figures", "--verbose", "--out", str(tmp_path)]) == 0
     assert "note: lateral_cross clipped to coherence" in capsys.readouterr().out
     # ... and always in the JSON, with the explanation
-    assert main(["run", "paper", "--no-figures", "--json", "--out", str(tmp_path)]) == 0
+    assert main(["run", "paper", "--no-figures", "--json", "--basis", "paper", "--out", str(tmp_path)]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert any("clipped to coherence" in a for a in doc["adjustments"])
     assert doc["paper_comparison"].startswith("Why these numbers differ")
+    # on the standard's basis the paper's numbers (formed otherwise) are not set beside ours
+    assert main(["run", "paper", "--no-figures", "--json", "--out", str(tmp_path)]) == 0
+    assert "paper_comparison" not in json.loads(capsys.readouterr().out)
 
 
 def test_other_designs_get_no_paper_explanation(tmp_path, capsys):

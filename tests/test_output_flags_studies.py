@@ -21,7 +21,7 @@ from ridecore.cli import _build_parser, main
 MAGIC = {"png": b"\x89PNG", "svg": b"<?xml", "pdf": b"%PDF"}
 #: the paper design's own set, and another one that changes a_v (k_y 1.4 -> 1)
 DEFAULT_SET = ridecore.load_design("paper").settings.axis_factors
-OTHER_SET = "iso-comfort-seat"
+OTHER_SET = "paper"  # not the default basis's set (iso-comfort-seat)
 #: the width the tables keep to (issue 17: a 100-column terminal)
 WIDTH = 100
 

@@ -20,7 +20,7 @@ from ridecore._positions import (
     position_metrics,
 )
 
-PAPER = load_design("paper")
+PAPER = load_design("paper").with_settings(basis="paper")  # the pinned numbers' basis
 #: passenger, seat and backrest over the carbody mass: the size of the reaction the
 #: one-way route neglects (97 kg / 33.74 t = 0.29 %)
 MASS_RATIO = sum(PAPER[k] for k in ("m_a", "m_b", "m_c", "m_d", "m_e", "m_1", "m_2")) / PAPER["m_3"]
@@ -33,7 +33,7 @@ def flex(tmp_path_factory):
                     'L_3 = { value = 21.337, unit = "m", source = "test" }\n'
                     'f_3_b_hz = { value = 9.0, unit = "Hz", source = "test" }\n'
                     'zeta_3_b = { value = 0.02, unit = "1", source = "test" }\n')
-    return load_design(path)
+    return load_design(path).with_settings(basis="paper")  # PAPER's basis
 
 
 def test_at_the_reference_seat_the_one_way_route_is_the_coupled_seat(flex):

@@ -122,7 +122,10 @@ FRA4_COMFORT = "uncomfortable"
 
 @pytest.fixture(scope="module")
 def paper():
-    return ridecore.load_design("paper")
+    # the pins are the paper's basis (k_y = 1.4, 1-80 Hz between band edges, N_MV as
+    # 6 x r.m.s.): the numbers the paper forms; the shipped default is the standard's
+    # basis, pinned in STANDARD below
+    return ridecore.load_design("paper").with_settings(basis="paper")
 
 
 @pytest.fixture(scope="module")
@@ -155,6 +158,37 @@ def fra4(paper):
 
 def test_the_evaluation_is_of_the_paper_design_at_100_kmh(metrics):
     assert (metrics.design, metrics.speed_kmh, metrics.track) == ("paper", 100.0, "paper")
+
+
+#: the paper's basis reproduces the numbers the code gave before evaluation bases
+#: existed (commit 3d822b1), to round-off: the basis only names what the code did
+#: then (measured: 3e-15 on N_MV, the largest)
+REL_BASIS = 1e-12
+
+
+@pytest.mark.parametrize("name", sorted(PAPER))
+def test_the_paper_basis_is_the_code_before_bases(metrics, name):
+    assert metrics.basis_name == "paper"
+    assert getattr(metrics, name) == pytest.approx(PAPER[name], rel=REL_BASIS)
+
+
+#: the shipped default: the standard's comfort basis (ISO 2631-1:1997 8.2: 0.5-80 Hz with
+#: the band-limiting filters, k = 1), and EN 12299's N_MV by its percentiles
+STANDARD = {
+    "a_wz": 0.1505462983696368,
+    "a_wy": 0.27671550258232375,
+    "a_v": 0.3150169159302207,
+}
+
+
+def test_the_standard_basis_is_the_default_and_pinned():
+    m = ridecore.evaluate(ridecore.load_design("paper"))
+    assert m.basis_name == "iso2631-1-comfort" and m.axis_factors == {"x": 1.0, "y": 1.0, "z": 1.0}
+    for k, v in STANDARD.items():
+        assert getattr(m, k) == pytest.approx(v, rel=REL), k
+    # a_v = sqrt(a_wy^2 + a_wz^2) with k = 1, and the Annex C label of it
+    assert m.a_v == pytest.approx(np.hypot(m.a_wy, m.a_wz), rel=1e-14)
+    assert m.comfort == ridecore.iso2631.comfort_label(m.a_v)
 
 
 @pytest.mark.parametrize("name", sorted(PAPER))

@@ -31,6 +31,7 @@ from ._grid import (
     Quadrature,
     band_weights,
     frequency_grid,
+    grid_key,
     quadrature,
     refined_peaks,
 )
@@ -58,6 +59,7 @@ __all__ = [
     "ride_spectra_batch",
     "evaluate_rows",
     "frequency_grid",
+    "grid_key",
     "DEFAULT_N_FREQ",
     "PAPER_REPORTED",
     "WorkingSpaceWarning",

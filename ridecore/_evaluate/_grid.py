@@ -1,7 +1,9 @@
 """The frequency grid of the metrics and its quadrature weights.
 
-The grid is log-spaced from GRID_F_LO_HZ to the lower edge of the first
-1/3-octave band (half density: only the working-space variances need it), then
+The grid is log-spaced from its lowest frequency (GRID_F_LO_HZ on a basis that
+integrates between band edges, ridecore._basis.FILTER_GRID_F_LO_HZ on one whose
+band-limiting filters do the limiting) to the lower edge of the first
+1/3-octave band (half density), then
 log-spaced with an odd count up to the upper edge of the last band, so every
 comfort integral is Simpson's rule in ln f over whole intervals (Press et al.,
 Numerical Recipes, 4.1).  All integrals of the metrics are linear in the PSD and
@@ -18,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import iso2631
+from .._basis import BAND_LIMITING, EDGE_GRID_F_LO_HZ, FILTER_GRID_F_LO_HZ
 from .._cache import BoundedCache
 from .._validation import ParameterError
 
@@ -26,6 +29,7 @@ __all__ = [
     "GRID_F_LO_HZ",
     "TRANSMISSIBILITY_RANGE_HZ",
     "QUADRATURE_WEIGHTS_MAX_N",
+    "grid_key",
     "frequency_grid",
     "Quadrature",
     "quadrature",
@@ -39,9 +43,16 @@ __all__ = [
 DEFAULT_N_FREQ = 300
 
 
-#: lowest frequency of the grid (Hz): the working-space variances need the
-#: low-frequency response; ride metrics start at the band edge of f_min_hz
-GRID_F_LO_HZ = 0.1
+#: lowest frequency of the grid (Hz) of a basis integrated between band edges: the
+#: working-space variances need the low-frequency response; its ride metrics start
+#: at the band edge of f_min_hz (one owner: ridecore._basis)
+GRID_F_LO_HZ = EDGE_GRID_F_LO_HZ
+
+
+def grid_key(settings, n_freq: int) -> tuple:
+    """(f_min_hz, f_max_hz, n_freq, band_limiting): the key of the grid and of the
+    quadrature of a design's evaluation settings (its evaluation basis)."""
+    return (settings.f_min_hz, settings.f_max_hz, int(n_freq), settings.evaluation_basis.band_limiting)
 
 
 #: transmissibility range of the paper (VSTH/VBTH analysis section), Hz
@@ -54,13 +65,15 @@ TRANSMISSIBILITY_RANGE_HZ = (1.0, 20.0)
 _LOW_DENSITY = 0.5
 
 
-def _segments(f_min_hz: float, f_max_hz: float, n_freq: int) -> tuple[float, float, float, int, int]:
+def _segments(f_min_hz: float, f_max_hz: float, n_freq: int,
+              band_limiting: str = "band-edges") -> tuple[float, float, float, int, int]:
     """(f0, f_band_lo, f_hi, n_low, n_high): a low segment of n_low points from f0
     (excluding f_band_lo, an even number of intervals) and a high segment of n_high
     points (odd: an even number of intervals for Simpson's rule) from f_band_lo to f_hi."""
     bands = iso2631.third_octave_bands(f_min_hz, f_max_hz)
     lo_band = float(bands.lower_hz[0])
-    f0 = min(GRID_F_LO_HZ, lo_band)
+    f_lo = FILTER_GRID_F_LO_HZ if band_limiting == "filters" else GRID_F_LO_HZ
+    f0 = min(f_lo, lo_band)
     hi = max(float(bands.upper_hz[-1]), TRANSMISSIBILITY_RANGE_HZ[1])
     L_low, L_high = math.log(lo_band / f0), math.log(hi / lo_band)
     share = L_high / (L_high + _LOW_DENSITY * L_low)
@@ -75,16 +88,19 @@ def _segments(f_min_hz: float, f_max_hz: float, n_freq: int) -> tuple[float, flo
 
 @functools.lru_cache(maxsize=32)
 def frequency_grid(
-    f_min_hz: float, f_max_hz: float, n_freq: int = DEFAULT_N_FREQ
+    f_min_hz: float, f_max_hz: float, n_freq: int = DEFAULT_N_FREQ, band_limiting: str = "band-edges"
 ) -> np.ndarray:
-    """Grid (about n_freq points) in Hz: log-spaced from GRID_F_LO_HZ to the exact
+    """Grid (about n_freq points) in Hz: log-spaced from the lowest grid frequency of
+    ``band_limiting`` (GRID_F_LO_HZ, or FILTER_GRID_F_LO_HZ for "filters") to the exact
     lower band edge of f_min_hz at half density, then log-spaced, with an odd count,
     from that edge to the exact upper band edge of f_max_hz (and at least 20 Hz).
     The band edge is a grid node, so the comfort integrals use Simpson's rule in
     ln f over whole intervals (Quadrature).  Read-only: the result is cached."""
     if int(n_freq) < 50:
         raise ParameterError(f"n_freq: expected at least 50 frequencies, got {n_freq}")
-    f0, lo_band, hi, n_low, n_high = _segments(f_min_hz, f_max_hz, int(n_freq))
+    if band_limiting not in BAND_LIMITING:
+        raise ParameterError(f"band_limiting: expected one of {', '.join(BAND_LIMITING)}, got {band_limiting!r}")
+    f0, lo_band, hi, n_low, n_high = _segments(f_min_hz, f_max_hz, int(n_freq), band_limiting)
     low = np.geomspace(f0, lo_band, n_low + 1)[:-1] if n_low else np.empty(0)
     f = np.concatenate([low, np.geomspace(lo_band, hi, n_high)])
     f.flags.writeable = False
@@ -112,8 +128,12 @@ class Quadrature:
     """The integrals of the metrics on one grid (all linear in the PSD) as weights.
 
     Continuous integrals (a_w, r.m.s., variances) use Simpson's rule in ln f on the
-    grid's two log segments; the 1/3-octave band values use ridecore.iso2631's band
-    integrator (linear interpolation, exact band edges), applied once to the identity
+    grid's two log segments: ``comfort`` (the weighted a_w integrals) covers the band
+    range on a band-edges basis and the whole grid on a filters basis (the
+    weighting's band-limiting filters do the limiting there); ``band`` (the
+    unweighted r.m.s. in the assessment band) always the band range; the 1/3-octave
+    band values use ridecore.iso2631's band integrator (linear interpolation, exact band
+    edges), applied once to the identity
     for grids up to QUADRATURE_WEIGHTS_MAX_N points (cached), directly beyond.
     """
 
@@ -121,14 +141,17 @@ class Quadrature:
     bands: object
     n_low: int
     band_matrix: np.ndarray | None
-    comfort: np.ndarray  # (n_freq,): ∫ G df over the band range (zero below it)
+    comfort: np.ndarray  # (n_freq,): the a_w integral ∫ G df (band range, or whole grid: filters)
     full: np.ndarray  # (n_freq,): ∫ G df over the whole grid
-    wq: Mapping[str, np.ndarray]  # name -> comfort * |W|^2: ∫ |W|^2 G df over the band range
+    wq: Mapping[str, np.ndarray]  # name -> comfort * |W|^2: ∫ |W|^2 G df (comfort range)
     w4: np.ndarray  # (n_freq,): (2 pi f)^4, displacement PSD -> acceleration PSD
+    band: np.ndarray  # (n_freq,): ∫ G df over the band range (zero below it)
+    w2: Mapping[str, np.ndarray]  # name -> |W(f)|^2 on the grid
+    band_limiting: str = "band-edges"
 
     def plain(self, G) -> float:
         """∫ G df over the band range."""
-        return float(self.comfort @ G)
+        return float(self.band @ G)
 
     def variance(self, G):
         """∫ G df over the whole grid, for G (n_freq, k) -> (k,)."""
@@ -145,24 +168,28 @@ def band_weights(name: str, f_key) -> np.ndarray:
 
 @functools.lru_cache(maxsize=32)
 def quadrature(f_key) -> Quadrature:
+    """The Quadrature of the grid f_key = (f_min_hz, f_max_hz, n_freq[, band_limiting]), cached."""
     f = frequency_grid(*f_key)
+    limiting = f_key[3] if len(f_key) > 3 else "band-edges"
     bands = iso2631.third_octave_bands(f_key[0], f_key[1])
     n_low = _segments(*f_key)[3]
-    comfort = np.zeros(f.size)
-    comfort[n_low:] = _simpson_ln_f(f[n_low:])
-    full = comfort.copy()
+    band = np.zeros(f.size)
+    band[n_low:] = _simpson_ln_f(f[n_low:])
+    full = band.copy()
     if n_low:
         full[: n_low + 1] += _simpson_ln_f(f[: n_low + 1])
+    comfort = full.copy() if limiting == "filters" else band
     band_matrix = None
     if f.size <= QUADRATURE_WEIGHTS_MAX_N:
         band_matrix = np.ascontiguousarray(iso2631.band_mean_square(f, np.eye(f.size), bands).T)
     # Wk, Wd: ISO 2631-1 seat axes; Wb_en12299: the floor vertical weighting of EN 12299's N_MV
-    wq = {w: comfort * np.abs(iso2631.weighting(w, f)) ** 2 for w in ("Wk", "Wd", "Wb_en12299")}
+    w2 = {w: np.abs(iso2631.weighting(w, f)) ** 2 for w in ("Wk", "Wd", "Wb_en12299")}
+    wq = {w: comfort * v for w, v in w2.items()}
     w4 = (2 * np.pi * f) ** 4
-    for a in (comfort, full, w4, band_matrix, *wq.values()):  # cached: read-only
+    for a in (band, comfort, full, w4, band_matrix, *wq.values(), *w2.values()):  # cached: read-only
         if a is not None:
             a.flags.writeable = False
-    return Quadrature(f, bands, n_low, band_matrix, comfort, full, wq, w4)
+    return Quadrature(f, bands, n_low, band_matrix, comfort, full, wq, w4, band, w2, limiting)
 
 
 def _within(f: np.ndarray, lo: float, hi: float) -> np.ndarray:

@@ -109,15 +109,19 @@ class MetricArrays:
     sperling_y: np.ndarray
     n_mv: np.ndarray
     sigma: Mapping[str, np.ndarray]  # stage -> (B, n_elements) r.m.s. deflection, m
+    en12299: Mapping[str, np.ndarray]  # name -> (B,): the standard method's values (_en12299_floor)
 
 
-def metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary) -> MetricArrays:
+def metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary, *,
+                  period_spread: bool = False) -> MetricArrays:
     """Every spectral metric of B designs at once.
 
     He: (B, n_freq, n_out, k) response along the input directions, B_e (n_freq, k, k)
     their spectral matrix, P (B, n_freq, n_out) the displacement PSDs (m^2/Hz).
     All integrals are fixed linear weights on the grid (Quadrature), so each metric
-    is one matrix product over the batch.
+    is one matrix product over the batch.  period_spread: also the expected value
+    and spread of one 5 min period's N_MV (a filters basis; ~0.1 s a design, so
+    only where one design is reported: :func:`ridecore.analyse`).
     """
     Q = quadrature(f_key)
     f = Q.f
@@ -166,6 +170,12 @@ def metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary) -> 
     pk_f, pk_v = refined_peaks(f, np.abs(np.concatenate([vsth, vbth])), t_lo, t_hi)  # both curves at once
     a_wb = np.sqrt(Gfz @ Q.wq["Wb_en12299"])  # EN 12299's own Wb (not ISO 2631-4's: up to 13 % apart)
     a_wd_y = np.sqrt(Gfy @ Q.wq["Wd"])
+    if Q.band_limiting == "filters":  # the basis's N_MV method (ridecore._basis.NMV_METHOD_OF)
+        en = _en12299_floor(Q, Gfy, Gfz, period_spread)
+        n_mv = en["N_MV"]
+    else:  # the paper basis: 6 x the overall r.m.s. (an approximation of the standard method)
+        en = {}
+        n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
     var = Q.full @ P  # (B, n_out) displacement variances, m^2
     sigma = {stage: np.sqrt(var[:, cols]) for stage, (_, cols) in lay.stages.items()}
     return MetricArrays(
@@ -175,10 +185,55 @@ def metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary) -> 
         exposure_z=ex, outside_z=outside_z, outside_y=outside_y, longest_exposure_h=longest,
         vsth=vsth, vbth=vbth,
         vsth_peak=(pk_f[:nb], pk_v[:nb]), vbth_peak=(pk_f[nb:], pk_v[nb:]),
-        rms_seat_z=np.sqrt(Gz @ Q.comfort), rms_seat_y=np.sqrt(Gy @ Q.comfort),
+        rms_seat_z=np.sqrt(Gz @ Q.band), rms_seat_y=np.sqrt(Gy @ Q.band),
         sperling_z=iso2631.sperling_from_mean_square(Gfz @ _sperling_weights_cached(f_key, "z")),
         sperling_y=iso2631.sperling_from_mean_square(Gfy @ _sperling_weights_cached(f_key, "y")),
-        # EN 12299 N_MV without the longitudinal axis (a_wd_x = 0)
-        n_mv=np.atleast_1d(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb)),
-        sigma=sigma,
+        # EN 12299 N_MV without the longitudinal axis (a_wd_x = 0: no longitudinal carbody DoF)
+        n_mv=n_mv, sigma=sigma, en12299=en,
     )
+
+
+#: the block r.m.s. probabilities the EN 12299 indices read: P50 (N_VD) and P95
+_EN_P = np.array([0.50, 0.95])
+
+
+def _en12299_floor(Q, Gfy, Gfz, period_spread: bool) -> dict[str, np.ndarray]:
+    """EN 12299:2009 by the standard's method from the floor PSDs (B, n_freq), m²/s⁴/Hz.
+
+    The weighted floor acceleration (Wd lateral, EN 12299's Wb vertical, their
+    band-limiting filters over the whole grid) is a stationary Gaussian process; the
+    law of its 5 s mean square is exact (ridecore.iso2631.block_mean_square_eigenvalues),
+    so its percentiles are the population values the standard's 5 min percentiles
+    estimate (EN 12299:2009 6.7.2-6.7.3):
+
+        N_MV = 6 sqrt(a_XP95² + a_YP95² + a_ZP95²),   a_XP95 = 0 (no longitudinal DoF)
+        N_VD = 3 sqrt(16 a_XP50² + 4 a_YP50² + a_ZP50²) + 5 a_YP95
+        C_Cy95, C_Cz95 = the P95 of the 5 s r.m.s. (a 5 s moving r.m.s. has the block law)
+
+    and, with period_spread, the expected value and standard deviation of ONE 5 min
+    period's N_MV (the 60 blocks taken as independent:
+    ridecore.iso2631.period_percentile_law; the axes independent, the spread by the
+    delta method).  Returns {name: (B,)}."""
+    f, w = Q.f, Q.full
+    Gy_w = Gfy * Q.w2["Wd"]
+    Gz_w = Gfz * Q.w2["Wb_en12299"]
+    lam_y = iso2631.block_mean_square_eigenvalues(f, w, Gy_w)
+    lam_z = iso2631.block_mean_square_eigenvalues(f, w, Gz_w)
+    py = np.sqrt(iso2631.quadratic_form_quantile(_EN_P, lam_y))  # (B, 2)
+    pz = np.sqrt(iso2631.quadratic_form_quantile(_EN_P, lam_z))
+    n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, py[..., 1], pz[..., 1]))
+    out = {
+        "a_YP95": py[..., 1], "a_ZP95": pz[..., 1], "a_YP50": py[..., 0], "a_ZP50": pz[..., 0],
+        "N_MV": n_mv,
+        "N_VD": 3.0 * np.sqrt(4.0 * py[..., 0] ** 2 + pz[..., 0] ** 2) + 5.0 * py[..., 1],
+        "C_Cy95": py[..., 1], "C_Cz95": pz[..., 1],
+    }
+    if not period_spread:
+        return out
+    ly, lz = iso2631.period_percentile_law(f, w, Gy_w, 95.0), iso2631.period_percentile_law(f, w, Gz_w, 95.0)
+    my, mz = np.atleast_1d(ly.mean), np.atleast_1d(lz.mean)
+    n_period = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, my, mz))
+    with np.errstate(divide="ignore", invalid="ignore"):  # dN/da_i = 36 a_i / N
+        sd = np.where(n_period > 0, 36.0 * np.hypot(my * np.atleast_1d(ly.std), mz * np.atleast_1d(lz.std))
+                      / n_period, 0.0)
+    return out | {"N_MV_period_mean": n_period, "N_MV_period_sd": sd}

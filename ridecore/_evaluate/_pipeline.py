@@ -10,7 +10,7 @@ from .. import iso2631
 from .._design import SPEED_KMH, Design, load_design
 from .._model import unbatched_parameters
 from .._validation import RideCoreError, check_choice, check_domain, check_positive
-from ._grid import DEFAULT_N_FREQ, quadrature
+from ._grid import DEFAULT_N_FREQ, grid_key, quadrature
 from ._kernel import _human_key, _rigid_seat_frf, metric_arrays
 from ._results import RideAnalysis, RideMetrics, _row_metrics
 from ._spectra import _spectra, ride_spectra
@@ -63,11 +63,11 @@ def evaluate_rows(
             try:
                 sp = ride_spectra(designs[i], speed, track_name, n_freq=n_freq)
                 out[i] = _analyse_spectra(designs[i], sp, speed, track_name, factor_set, n_freq,
-                                          exposure_boundary).metrics
+                                          exposure_boundary, period_spread=False).metrics
             except RideCoreError as err:
                 out[i] = err
         return out
-    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
+    f_key = grid_key(s, n_freq)
     arr = metric_arrays(f_key, batch.outputs, batch.He, batch.B, batch.P, factor_set, exposure_boundary)
     for k, i in enumerate(good):
         try:
@@ -120,7 +120,8 @@ def analyse(
         design = load_design(design)
     speed_kmh, track_name, factor_set = _resolve_settings(design, speed_kmh, track, axis_factors)
     sp = ride_spectra(design, speed_kmh, track_name, n_freq=n_freq)
-    return _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary)
+    return _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary,
+                            period_spread=True)
 
 
 def _resolve_settings(design: Design, speed_kmh, track, axis_factors) -> tuple[float, str, str]:
@@ -135,11 +136,13 @@ def _resolve_settings(design: Design, speed_kmh, track, axis_factors) -> tuple[f
     return speed, (s.track if track is None else track), factor_set
 
 
-def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary):
+def _analyse_spectra(design, sp, speed_kmh, track_name, factor_set, n_freq, exposure_boundary, *,
+                     period_spread: bool = False):
     """The metrics of one design from its response spectra (the batch kernel, B = 1)."""
     s = design.settings
-    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
-    arr = metric_arrays(f_key, sp.outputs, sp.He[None], sp.B, sp.P_disp[None], factor_set, exposure_boundary)
+    f_key = grid_key(s, n_freq)
+    arr = metric_arrays(f_key, sp.outputs, sp.He[None], sp.B, sp.P_disp[None], factor_set, exposure_boundary,
+                        period_spread=period_spread)
     metrics = _row_metrics(design, 0, arr, sp.outputs, sp.static_elongation, speed_kmh, track_name,
                            factor_set, n_freq, exposure_boundary, sp.adjustments, sp.dof_counts)
     Hh = _rigid_seat_frf(_human_key(design), f_key)

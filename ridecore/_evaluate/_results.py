@@ -14,9 +14,11 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import iso2631
+from .._basis import basis_for
 from .._components import axis_label, describe
 from .._design import Design
 from .._validation import BumpStopError, check_choice, check_name
+from ._grid import grid_key
 from ._kernel import MetricArrays, _human_key, _rigid_seat_peaks
 from ._spectra import _WORKING_SPACE, RideSpectra, _layout
 
@@ -80,6 +82,9 @@ def output_labels() -> dict[str, OutputLabel]:
         out[f"working_space.{ws}"] = OutputLabel(
             f"{st.title}: 3-sigma deflection / travel to the bump stop", "1")
     out.update(_position_labels())
+    from .._checks import CHECK_OUTPUTS, CHECK_UNITS
+
+    out.update({k: OutputLabel(v, CHECK_UNITS[k]) for k, v in CHECK_OUTPUTS.items()})
     return out
 
 
@@ -151,7 +156,14 @@ class RideMetrics:
     (in the vehicle, H1 estimate), frequency Hz and magnitude; *_rigid_*: the
     human model alone on a rigid seat and backrest.
     sperling_z, sperling_y: Sperling Wz at the floor under the seat.
-    n_mv: EN 12299 mean comfort (spectral approximation) at the floor.
+    n_mv: EN 12299 mean comfort N_MV at the floor, by the basis's method
+    (``basis["nmv_method"]``: "percentile", the standard method from the exact law of
+    the 5 s r.m.s. values; "rms", the paper basis's approximation); en12299: the
+    standard method's intermediate values (a_YP95, a_ZP95, a_YP50, a_ZP50 in m/s²,
+    N_VD, C_Cy95, C_Cz95, the expected value and standard deviation of one 5 min
+    period's N_MV), empty on an "rms" basis.
+    basis: the evaluation basis (ridecore._basis.EvaluationBasis.to_dict) every
+    comfort number above is formed on.
     working_space: {element stage: 3 sigma deflection / bump-stop clearance}.
     """
 
@@ -191,6 +203,8 @@ class RideMetrics:
     adjustments: tuple[str, ...] = ()
     warnings: tuple[str, ...] = ()
     extra: Mapping[str, float] = field(default_factory=dict)
+    basis: Mapping[str, object] = field(default_factory=dict)
+    en12299: Mapping[str, float] = field(default_factory=dict)
 
     #: numeric fields usable as study outputs and optimisation objectives
     NUMERIC = (
@@ -209,7 +223,14 @@ class RideMetrics:
         d["adjustments"] = list(self.adjustments)
         d["warnings"] = list(self.warnings)
         d["extra"] = dict(self.extra)
+        d["basis"] = dict(self.basis)
+        d["en12299"] = dict(self.en12299)
         return d
+
+    @property
+    def basis_name(self) -> str:
+        """The name of the evaluation basis (``basis["name"]``)."""
+        return str(self.basis.get("name", ""))
 
     def to_json(self, **kw) -> str:
         return json.dumps(self.to_dict(), **kw)
@@ -294,7 +315,8 @@ def _row_metrics(design, k: int, arr: MetricArrays, outputs, static, speed_kmh, 
             )
             notes.append(msg)
             warnings.warn(msg, WorkingSpaceWarning, stacklevel=3)
-    rigid = _rigid_seat_peaks(_human_key(design), (s.f_min_hz, s.f_max_hz, int(n_freq)))
+    rigid = _rigid_seat_peaks(_human_key(design), grid_key(s, n_freq))
+    basis = basis_for(s.basis, s.f_min_hz, s.f_max_hz, factor_set)
     a_v = float(arr.a_v[k])
     return RideMetrics(
         design=design.name,
@@ -332,4 +354,6 @@ def _row_metrics(design, k: int, arr: MetricArrays, outputs, static, speed_kmh, 
         n_freq=int(n_freq),
         adjustments=tuple(adjustments),
         warnings=tuple(notes),
+        basis=basis.to_dict(),
+        en12299={key: float(v[k]) for key, v in arr.en12299.items()},
     )

@@ -22,7 +22,7 @@ from .._response import lagged_psd, lagged_response_psd
 from .._stages import WORKING_SPACE_STAGES
 from .._static import static_elongations
 from ..track import input_spectral_matrix
-from ._grid import DEFAULT_N_FREQ, frequency_grid
+from ._grid import DEFAULT_N_FREQ, frequency_grid, grid_key
 
 __all__ = ["RideSpectra", "ride_spectra", "ride_spectra_batch", "input_psd", "ride_outputs"]
 
@@ -169,7 +169,7 @@ def _spectra(design, overrides, speed_kmh, track, n_freq, extra_outputs=()) -> _
     speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
     V = kmh_to_m_s(speed_kmh)
     model = build_model(design, speed_kmh, overrides=overrides)
-    f_key = (s.f_min_hz, s.f_max_hz, int(n_freq))
+    f_key = grid_key(s, n_freq)
     f = frequency_grid(*f_key)
     outputs = ride_outputs(model, extra_outputs)
     Sq = input_psd(s.track if track is None else track, f_key, V, tuple(model.wheelset_x_m),

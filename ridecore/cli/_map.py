@@ -23,6 +23,7 @@ from .._evaluate import WorkingSpaceWarning
 from .._figures import (
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     check_axis_factors,
     figure_options,
     new_figure,
@@ -74,10 +75,10 @@ def run(args) -> int:
     if args.coupling == "full" and args.points > MAX_FULL_POINTS:
         raise ParameterError(f"--points: expected at most {MAX_FULL_POINTS} with --coupling full (each point is a "
                              f"coupled passenger; the model grows as 13 DoF each), got {args.points}")
-    design = load_design(args.design)
+    design = apply_basis_arguments(load_design(args.design), args)
     grid = map_positions(design, int(args.points), float(args.y))
     x = np.array([p.x_m for p in grid])
-    opts = {"speed_kmh": args.speed, "track": args.track, "axis_factors": args.axis_factors}
+    opts = {"speed_kmh": args.speed, "track": args.track}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WorkingSpaceWarning)
         if args.coupling == "full":  # one car: a passenger at every map point and EN 12299 position

@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import sys
+import textwrap
 import warnings
 
 import numpy as np
 
 from .. import iso2631
+from .._checks import design_checks
 from .._design import load_design
 from .._evaluate import PAPER_REPORTED, WorkingSpaceWarning, analyse, quadrature
 from .._figures import (
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     band_figure,
     check_axis_factors,
     figure_options,
@@ -23,13 +26,14 @@ from .._model import build_model
 from .._modes import hunting_speed, modal_analysis
 from .._outputs import json_text, new_run_dir, write_csv, write_json
 from .._positions import position_metrics
-from .._validation import check_choice
+from .._validation import ParameterError, check_choice
 from ._common import add_design_arguments
 
 NAME = "run"
 HELP = "evaluate one design: DoF, modes, hunting speed and ISO 2631-1 ride comfort"
 
-#: oscillatory modes printed in the summary
+#: oscillatory modes printed in the summary beyond the top of the assessment band
+#: (--modes N prints more): every mode up to the band's top is always listed
 N_MODES = 12
 #: over-damped roots printed in the summary (the slowest)
 N_ROOTS = 6
@@ -50,6 +54,8 @@ def add_arguments(p) -> None:
     p.add_argument("--route", default=None, metavar="FILE",
                    help="a route (shipped name or TOML, docs/ROUTES.md): the random part of every "
                         "section in the frequency domain, route.csv and route.json")
+    p.add_argument("--modes", type=int, default=None, metavar="N",
+                   help="list N oscillatory modes (default: every mode up to the top of the assessment band)")
     p.add_argument("--verbose", action="store_true",
                    help="also print the evaluation's notes (e.g. where a track cross-spectrum was "
                         "clipped to coherence 1); they are always in metrics.json")
@@ -79,7 +85,7 @@ def iso2631_4_assessment(analysis) -> iso2631.Iso2631_4:
     RideAnalysis), on the same band and quadrature as its a_wz (ridecore._evaluate)."""
     sp = analysis.spectra
     m = analysis.metrics
-    q = quadrature((m.f_min_hz, m.f_max_hz, int(m.n_freq))).comfort  # the f_key of its a_wz
+    q = quadrature((m.f_min_hz, m.f_max_hz, int(m.n_freq), m.basis["band_limiting"])).comfort  # its a_wz's
     return iso2631.iso2631_4(sp.f_hz, {k: sp.psd_acc(k) for k in ("floor_y", "floor_z", "seat_y", "seat_z")},
                              weights=q)
 
@@ -92,29 +98,35 @@ def run(args) -> int:
         from ._run_route import run_route
 
         return run_route(args, figs)
-    design = load_design(args.design)
+    if args.modes is not None and (isinstance(args.modes, bool) or args.modes < 1):
+        raise ParameterError(f"--modes: expected a number of modes of at least 1, got {args.modes}")
+    design = apply_basis_arguments(load_design(args.design), args)
     speed = design.settings.speed_kmh if args.speed is None else args.speed
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", WorkingSpaceWarning)  # listed in metrics.warnings
-        analysis = analyse(design, speed, args.track, axis_factors=args.axis_factors)
+        analysis = analyse(design, speed, args.track)
     m = analysis.metrics
     model = build_model(design, speed)
     eig = modal_analysis(model)
     hunt = hunting_speed(design)
     # where in the car: the EN 12299 measuring positions (car centre, over each bogie),
     # each seat riding one-way on the floor motion there (ridecore.position_metrics)
-    positions = position_metrics(design, speed_kmh=speed, track=args.track, axis_factors=args.axis_factors)
+    positions = position_metrics(design, speed_kmh=speed, track=args.track)
+    listed = listed_modes(eig.modes, m.f_max_hz, args.modes)
+    checks = design_checks(design, speed, args.track)  # where the metric does not look
 
     out = new_run_dir(args.out, "run", design.name)
     metrics = m.to_dict()
-    metrics["hunting_speed_kmh"] = hunt.speed_kmh
-    metrics["modes"] = [md.to_dict() for md in eig.modes[:N_MODES]]
+    metrics.update(hunt.report())
+    metrics["modes"] = [md.to_dict() for md in listed]
+    metrics["critically_damped"] = [md.to_dict() for md in eig.critical]
     metrics["overdamped_roots"] = [r.to_dict() for r in eig.overdamped[:N_ROOTS]]
     metrics["positions"] = positions.to_dict()
+    metrics["checks"] = checks.to_dict()
     iso4 = iso2631_4_assessment(analysis) if standard == "iso2631-4" else None
     if iso4 is not None:
         metrics["iso2631_4"] = iso4.to_dict()
-    if design.name == "paper":
+    if design.name == "paper" and m.basis_name == "paper":  # the paper's numbers are on its basis
         metrics["paper_comparison"] = paper_gap_note(m.a_wz)
     metrics["output_dir"] = str(out)
     write_json(out / "metrics.json", metrics, design=design)
@@ -148,9 +160,9 @@ def run(args) -> int:
     if args.json:
         sys.stdout.write(json_text(metrics, "ride run"))
     else:
-        _print_table(design, m, eig, hunt, out, verbose=args.verbose,
+        _print_table(design, m, eig, hunt, out, verbose=args.verbose, listed=listed, checks=checks,
                      figure_format=None if figs is None else figs.format, positions=positions, iso4=iso4)
-    for w in m.warnings:
+    for w in m.warnings + checks.flags:
         print(f"ride: warning: {w}", file=sys.stderr)
     return 0
 
@@ -168,27 +180,37 @@ def _print_iso2631_4(r) -> None:
         print(f"  note: {n}")
 
 
+def listed_modes(modes, f_top_hz: float, n: int | None = None) -> list:
+    """The modes a summary lists: every oscillatory mode up to ``f_top_hz`` (the top of
+    the assessment band, Hz), or the first ``n`` (--modes) when given."""
+    return list(modes[:n]) if n is not None else [md for md in modes if md.f_hz <= f_top_hz]
+
+
 def _print_table(design, m, eig, hunt, out, *, verbose: bool = False, figure_format: str | None = "png",
-                 positions=None, iso4=None) -> None:
-    paper = design.name == "paper"
+                 positions=None, iso4=None, listed=None, checks=None) -> None:
+    basis = m.basis
+    paper = design.name == "paper" and basis["name"] == "paper"  # its numbers are on its own basis
     c = m.dof_counts
     if paper:
-        import textwrap
-
         print(textwrap.fill(paper_gap_note(m.a_wz), 100) + "\n")
     print(f"design {design.name}: {design.description}")
     print(f"DoF: {sum(c.values())} = track {c['track']} + vehicle {c['vehicle']} + "
           f"human {c['human']}   (speed {m.speed_kmh:g} km/h, track {m.track})")
-    print(f"\nlowest oscillatory modes (of {len(eig.modes)}):")
+    listed = eig.modes[:N_MODES] if listed is None else listed
+    print(f"\noscillatory modes ({len(listed)} of {len(eig.modes)}; up to {m.f_max_hz:g} Hz, the top of the "
+          "assessment band, or --modes N):")
     print(f"  {'f_d (Hz)':>9} {'f_n (Hz)':>9} {'zeta':>6}  dominant DoF   "
           "(f_d damped, f_n undamped natural frequency)")
-    for md in eig.modes[:N_MODES]:
+    for md in listed:
         print(f"  {md.f_damped_hz:9.3f} {md.f_hz:9.3f} {md.zeta:6.3f}  {md.label} ({md.share:.0%})")
+    if eig.critical:
+        print("critically damped roots (a double real root, no oscillation): "
+              + ", ".join(f"{md.f_hz:.3f} Hz {md.label} (zeta {md.zeta:.4f})" for md in eig.critical))
     if eig.overdamped:
         print(f"slowest over-damped roots (of {len(eig.overdamped)}; no oscillation), time constant: "
               + ", ".join(f"{1e3 * r.time_constant_s:.1f} ms {r.label}"
                           for r in eig.overdamped[:N_ROOTS]))
-    hs = "stable to %g km/h" % hunt.v_max_kmh if hunt.speed_kmh is None else (
+    hs = f">= {hunt.v_max_kmh:g} km/h (stable up to the search's end)" if hunt.speed_kmh is None else (
         f"{hunt.speed_kmh:.1f} km/h ({hunt.f_hz:.2f} Hz, {hunt.mode})")
     print(f"hunting critical speed: {hs}")
 
@@ -210,11 +232,27 @@ def _print_table(design, m, eig, hunt, out, *, verbose: bool = False, figure_for
         ("STHT peak magnitude, rigid", "", m.vsth_rigid_peak, None),
         ("Sperling Wz vertical (floor)", "", m.sperling_z, None),
         ("Sperling Wz lateral (floor)", "", m.sperling_y, None),
-        ("EN 12299 N_MV (floor)", "", m.n_mv, None),
     ]
+    en = m.en12299
+    if basis["nmv_method"] == "percentile":
+        rows.append(("EN 12299 N_MV (floor, P95 of 5 s)", "", m.n_mv, None))
+        if "N_MV_period_sd" in en:
+            rows.append(("  one 5 min period: mean, s.d.", "", f"{en['N_MV_period_mean']:.3f} "
+                         f"± {en['N_MV_period_sd']:.3f}", None))
+        rows += [("  a_YP95 (Wd) / a_ZP95 (Wb), floor", "m/s²", f"{en['a_YP95']:.3f} / {en['a_ZP95']:.3f}", None),
+                 ("EN 12299 N_VD (standing, floor)", "", en["N_VD"], None),
+                 ("EN 12299 C_Cy / C_Cz, P95", "m/s²", f"{en['C_Cy95']:.3f} / {en['C_Cz95']:.3f}", None)]
+    else:
+        rows.append(("N_MV, 6 x r.m.s. (approximation)", "", m.n_mv, None))
     for ws, r in m.working_space.items():
         rows.append((f"{ws} 3-sigma / travel to bump stop", "", r, None))
-    print(f"\nride comfort at the seat, {m.f_min_hz:g}-{m.f_max_hz:g} Hz:")
+    print("\nride comfort at the seat, basis " + textwrap.fill(
+        f"{basis['name']}: {basis['title']}, {m.f_min_hz:g}-{m.f_max_hz:g} Hz "
+        f"({'band-limiting filters' if basis['band_limiting'] == 'filters' else 'between band edges'}), {fac}, "
+        f"{basis['position']}; N_MV: "
+        f"{'EN 12299:2009 6.7.2' if basis['nmv_method'] == 'percentile' else 'approximation'}"
+        " (ride run --basis NAME: iso2631-1-comfort, iso2631-1-health, paper):",
+        100, subsequent_indent="  "))
     head = f"  {'metric':38s} {'unit':6s} {'ridecore':>14s}"
     if paper:
         head += f" {'paper':>14s}"
@@ -240,12 +278,24 @@ def _print_table(design, m, eig, hunt, out, *, verbose: bool = False, figure_for
         print(f"  ({len(m.adjustments)} evaluation notes in metrics.json; --verbose prints them)")
     if paper:
         print("  (paper values: Numerical results section; docs/VALIDATION.md explains the differences)")
+    elif design.name == "paper":
+        print("  (the paper's own values are on its basis: ride run paper --basis paper)")
     if positions is not None:
         print("\nwhere in the car (EN 12299 positions; a seat on the floor there, one-way coupled):")
-        print(f"  {'position':10s} {'x m':>7s} {'a_wz m/s^2':>11s} {'a_wy m/s^2':>11s} {'a_v m/s^2':>10s}  comfort")
+        print(f"  {'position':10s} {'x m':>7s} {'a_wz m/s^2':>11s} {'a_wy m/s^2':>11s} {'a_v m/s^2':>10s}  comfort"
+              f"   (basis {positions.basis['name']})")
         for i, name in enumerate(positions.names):
             print(f"  {name:10s} {positions.x_m[i]:7.2f} {positions.a_wz[i]:11.3f} {positions.a_wy[i]:11.3f} "
                   f"{positions.a_v[i]:10.3f}  {positions.comfort[i]}")
+    if checks is not None:
+        v = checks.values
+        print(f"\nwhere the metric does not look (curving at {checks.cant_deficiency_m * 1e3:g} mm cant deficiency, "
+              f"a_nc {checks.a_nc_m_s2:.2f} m/s², the vehicle under gravity):")
+        print(f"  carbody lateral {1e3 * v['check.carbody_lateral_qs_m']:.1f} mm, secondary lateral travel "
+              f"{1e3 * v['check.secondary_lateral_m']:.1f} mm (+ 3 sigma), flexibility s "
+              f"{v['check.roll_coefficient']:.3f}; lowest carbody mode {v['check.lowest_carbody_hz']:.3f} Hz "
+              f"(band from {checks.f_band_hz:g} Hz), least damped zeta {v['check.min_carbody_zeta']:.3f}")
+        print("  " + ("; ".join(checks.flags) if checks.flags else "no flag"))
     if iso4 is not None:
         _print_iso2631_4(iso4)
     figures = "" if figure_format is None else f", *.{figure_format}"

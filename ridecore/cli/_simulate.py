@@ -26,6 +26,7 @@ from .._evaluate import ride_spectra
 from .._figures import (
     add_axis_factors_argument,
     add_figure_arguments,
+    apply_basis_arguments,
     check_axis_factors,
     figure_options,
     new_figure,
@@ -94,8 +95,7 @@ def run(args) -> int:
     if args.length is not None:
         check_positive(args.length, "--length", "m")
     design = load_design(args.design)
-    if args.axis_factors is not None:  # both routes read the design's set
-        design = design.with_settings(axis_factors=args.axis_factors)
+    design = apply_basis_arguments(design, args)  # both routes read the design's basis
     speed = design.settings.speed_kmh if args.speed is None else check_positive(
         args.speed, "--speed", "km/h")
     if args.seed is None:
@@ -132,6 +132,7 @@ def run(args) -> int:
     comfort = record_comfort(cmp.response)
     res["comfort"] = comfort.to_dict()
     res["axis_factor_set"] = design.settings.axis_factors
+    res["basis"] = design.settings.evaluation_basis.to_dict()
     res["output_dir"] = str(out)
     write_json(out / "comparison.json", res, design=design)
     _write_signals(out / "signals.csv", cmp, args.csv_s)

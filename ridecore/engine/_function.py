@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._checks import DEFAULT_CANT_DEFICIENCY_M
 from .._design import Design
 from .._positions import WORST as WORST_POSITION
 from .._validation import ParameterError, check_choice, check_name, check_positive
@@ -51,15 +52,18 @@ def ride_outputs() -> tuple[str, ...]:
     METRIC@POSITION for every metric of ridecore._positions.POSITION_METRICS at the
     EN 12299 positions (centre, bogie_1, bogie_2) and at ``worst`` (each metric's
     largest value over the default map along the car and the EN 12299 positions,
-    ridecore._positions.worst_positions), and WORST_X."""
+    ridecore._positions.worst_positions), WORST_X, and the design checks ``check.*``
+    (ridecore._checks: curving under the cant deficiency, the carbody's rigid-body modes)."""
     from .._evaluate import RideMetrics
     from .._positions import EN12299_POSITIONS, POSITION_METRICS
     from .._stages import WORKING_SPACE_STAGES
 
     per_position = tuple(f"{m}{POSITION_SEP}{p}" for p in EN12299_POSITIONS + (WORST_POSITION,)
                          for m in POSITION_METRICS)
+    from .._checks import CHECK_OUTPUTS
+
     return (RideMetrics.NUMERIC + tuple(f"working_space.{s}" for s in WORKING_SPACE_STAGES) + (HUNTING,)
-            + per_position + (WORST_X,))
+            + per_position + (WORST_X,) + tuple(CHECK_OUTPUTS))
 
 
 def position_output(name: str) -> tuple[str, str] | None:
@@ -128,6 +132,8 @@ class RideFunction:
     track: str | None = None
     hunting: HuntingSearch = field(default_factory=HuntingSearch)
     n_freq: int | None = None
+    #: the cant deficiency of the curving checks (``check.*`` outputs), m (ridecore._checks)
+    cant_deficiency_m: float = DEFAULT_CANT_DEFICIENCY_M
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "names", tuple(self.names))
@@ -196,6 +202,7 @@ class RideFunction:
             groups = [(float(v), np.flatnonzero(live & (speeds == v))) for v in np.unique(speeds[live])]
         per_row: dict[int, list] = {}
         pos_outs = tuple(o for o in (self.outputs[j] for j in cols) if position_output(o))
+        chk = any(self.outputs[j].startswith(_CHECK) for j in cols)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", WorkingSpaceWarning)  # the ratios are outputs
             for speed, rows in groups:
@@ -206,9 +213,12 @@ class RideFunction:
                                         **({} if self.n_freq is None else {"n_freq": self.n_freq}))
                 except ROW_ERRORS as err:  # a failure of the whole pass (e.g. the track)
                     res = [err] * rows.size
-                if pos_outs:  # the rows the metrics evaluated, at the positions
+                if pos_outs or chk:  # the rows the metrics evaluated: at the positions, their checks
                     ok = [k for k, r in enumerate(res) if not isinstance(r, BaseException)]
-                    got = self._positions(X[np.ix_(rows[ok], par)], par_names, speed, pos_outs)
+                    Xo = X[np.ix_(rows[ok], par)]
+                    got = self._positions(Xo, par_names, speed, pos_outs) if pos_outs else [{}] * len(ok)
+                    if chk:
+                        got = [_merge(g, c) for g, c in zip(got, self._checks(Xo, par_names, speed))]
                     res = [_Row(r, got[ok.index(k)]) if k in ok else r for k, r in enumerate(res)]
                 for i, r in zip(rows, res):
                     per_row.setdefault(int(i), []).append(r)
@@ -263,6 +273,35 @@ class RideFunction:
             return [one(i) for i in range(n)]
         return [_pick(arr, k, pos, outs) for k in range(n)]
 
+    # -- the design checks, batched over the rows -----------------------------------
+    def _checks(self, Xp, par_names, speed) -> list:
+        """Per row of Xp: {check output: value} (ridecore._checks.check_arrays), or the
+        RideCoreError of that row; one batched pass, row by row where a geometric
+        parameter varies or the batch fails."""
+        from .._checks import check_arrays
+        from .._model import unbatched_parameters
+
+        kw = dict(track=self.track, cant_deficiency_m=self.cant_deficiency_m,
+                  **({} if self.n_freq is None else {"n_freq": self.n_freq}))
+
+        def one(i):
+            try:
+                d = self.base.with_overrides(dict(zip(par_names, map(float, Xp[i]))), source="batch override")
+                return {k: float(v[0]) for k, v in check_arrays(d, None, speed, **kw).items()}
+            except ROW_ERRORS as err:
+                return err
+
+        n = Xp.shape[0]
+        if n == 0:
+            return []
+        if n == 1 or not par_names or unbatched_parameters(par_names, self.base):
+            return [one(i) for i in range(n)]
+        try:
+            arr = check_arrays(self.base, {m: Xp[:, j] for j, m in enumerate(par_names)}, speed, **kw)
+        except ROW_ERRORS:
+            return [one(i) for i in range(n)]
+        return [{k: float(v[i]) for k, v in arr.items()} for i in range(n)]
+
     # -- the hunting speed, one batched search -------------------------------------
     def _hunting(self, Xp, par_names, col, Y, fails, checked: bool) -> None:
         """The hunting-speed column; ``checked``: the metrics pass already built every
@@ -312,6 +351,19 @@ class RideFunction:
             ok = np.array([fails[i] is None for i in rows])
             rows, v = rows[ok], v[ok]
         Y[rows, col] = np.where(np.isnan(v), h.v_max_kmh, v)
+
+
+#: the prefix of the design-check outputs (ridecore._checks.CHECK_OUTPUTS)
+_CHECK = "check."
+
+
+def _merge(a, b):
+    """Two per-row results ({output: value} or an error): the first error, else both."""
+    if isinstance(a, BaseException):
+        return a
+    if isinstance(b, BaseException):
+        return b
+    return {**a, **b}
 
 
 def _pick(arr, k: int, pos, outs) -> dict[str, float]:

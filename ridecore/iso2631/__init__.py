@@ -25,6 +25,10 @@ PSDs in (m/s²)²/Hz with shape (..., n_freq), batch axes first and frequency la
   :func:`curve_transition_signals` (:func:`pct_lowpass`, :data:`PCT_LOWPASS_HZ`),
   :func:`discrete_event_comfort` (P_DE);
   :func:`block_rms`, :func:`period_percentile`, :data:`EN12299_WEIGHTING` (docs/STANDARDS.md).
+- EN 12299:2009 from a spectrum (the exact law of the 5 s mean square of a stationary
+  Gaussian record): :func:`block_mean_square_eigenvalues`, :func:`quadratic_form_cdf`,
+  :func:`quadratic_form_quantile`, :func:`block_rms_percentiles`,
+  :func:`period_percentile_law` -> :class:`PeriodPercentileLaw`.
 - ISO 2631-4:2001 (rail, fixed guideway) from acceleration spectra: :func:`iso2631_4` ->
   :class:`Iso2631_4` (Wb vertical, Wd horizontal, floor and seat, k = 1, Annex C),
   :func:`comfort_labels` (Annex C for batches), :data:`ISO2631_4_WEIGHTING`,
@@ -52,7 +56,7 @@ from ._boundaries import (
     longest_exposure,
     reduced_comfort_boundary,
 )
-from ._comfort import AXIS_FACTORS, comfort_label, vibration_total_value
+from ._comfort import ANNEX_C_RANGES, AXIS_FACTORS, comfort_label, vibration_total_value
 from ._en12299 import (
     BLOCK_S,
     CC_WINDOW_S,
@@ -76,6 +80,17 @@ from ._en12299 import (
     mean_comfort_standing,
     pct_lowpass,
     period_percentile,
+)
+from ._en12299_spectral import (
+    DEFAULT_FS_HZ as EN12299_SPECTRAL_FS_HZ,
+)
+from ._en12299_spectral import (
+    PeriodPercentileLaw,
+    block_mean_square_eigenvalues,
+    block_rms_percentiles,
+    period_percentile_law,
+    quadratic_form_cdf,
+    quadratic_form_quantile,
 )
 from ._indices import (
     mean_comfort_nmv,
@@ -118,6 +133,7 @@ __all__ = [
     "weighted_mean_square",
     "band_weights",
     "AXIS_FACTORS",
+    "ANNEX_C_RANGES",
     "vibration_total_value",
     "comfort_label",
     "fdp_boundary",
@@ -166,6 +182,13 @@ __all__ = [
     "CurveTransitionSignals",
     "pct_lowpass",
     "curve_transition_signals",
+    "EN12299_SPECTRAL_FS_HZ",
+    "PeriodPercentileLaw",
+    "block_mean_square_eigenvalues",
+    "block_rms_percentiles",
+    "period_percentile_law",
+    "quadratic_form_cdf",
+    "quadratic_form_quantile",
     "ISO2631_4_WEIGHTING",
     "ISO2631_4_POSITIONS",
     "ISO2631_4_AXIS_FACTORS",

@@ -30,6 +30,7 @@ from ._metrics import (
     output_statistical_error,
     statistical_error,
     time_domain_metrics,
+    weighted_band_hz,
     welch_psd,
 )
 from ._piecewise import (
@@ -80,6 +81,7 @@ __all__ = [
     "TimeDomainMetrics",
     "compare_routes",
     "metric_band_hz",
+    "weighted_band_hz",
     "output_statistical_error",
     "statistical_error",
     "time_domain_metrics",

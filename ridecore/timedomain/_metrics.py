@@ -42,7 +42,7 @@ from .._design import Design, load_design
 from .._evaluate import TRANSMISSIBILITY_RANGE_HZ, RideMetrics, WorkingSpaceWarning, evaluate
 from .._frf import frf
 from .._model import build_model
-from .._validation import ParameterError, check_positive
+from .._validation import ParameterError, check_choice, check_positive
 from ..track import input_spectral_matrix, wheelset_lags
 from ._filters import digital_weighting
 from ._piecewise import StopReport, bump_stops, exceedance_report
@@ -58,6 +58,7 @@ __all__ = [
     "StatisticalError",
     "RouteComparison",
     "metric_band_hz",
+    "weighted_band_hz",
     "time_domain_metrics",
     "welch_psd",
     "statistical_error",
@@ -84,6 +85,18 @@ def metric_band_hz(f_min_hz: float, f_max_hz: float) -> tuple[float, float]:
     [f_min_hz, f_max_hz]: the integration range of :func:`ridecore.evaluate`."""
     bands = iso2631.third_octave_bands(f_min_hz, f_max_hz)
     return float(bands.lower_hz[0]), float(bands.upper_hz[-1])
+
+
+def weighted_band_hz(f_min_hz: float, f_max_hz: float, band_limiting: str = "band-edges") -> tuple[float, float]:
+    """The integration range (Hz) of the weighted a_w of :func:`ridecore.evaluate` on a
+    basis of ``band_limiting`` (ridecore._basis): the band edges of
+    :func:`metric_band_hz`, or, where the weighting's band-limiting filters do the
+    limiting, from the grid's lowest frequency (FILTER_GRID_F_LO_HZ) to the upper edge."""
+    from .._basis import BAND_LIMITING, FILTER_GRID_F_LO_HZ
+
+    check_choice(band_limiting, "band_limiting", BAND_LIMITING)
+    lo, hi = metric_band_hz(f_min_hz, f_max_hz)
+    return (FILTER_GRID_F_LO_HZ if band_limiting == "filters" else lo), hi
 
 
 def band_limit(x: np.ndarray, fs_hz: float, lo: float, hi: float) -> np.ndarray:
@@ -179,20 +192,24 @@ def time_domain_metrics(
     f_min_hz: float = 1.0,
     f_max_hz: float = 80.0,
     segment_s: float = WELCH_SEGMENT_S,
+    band_limiting: str = "band-edges",
 ) -> TimeDomainMetrics:
     """a_wz, a_wy, a_v, VSTH and VBTH of a simulated record (module docstring).
 
     response: a :class:`TimeResponse` with the accelerations ``seat_z``,
     ``seat_y`` (and ``head_z``, ``backrest_z`` for the transmissibilities);
     axis_factors: {axis: k} (``RideMetrics.axis_factors``); f_min_hz, f_max_hz:
-    the nominal band range (the design's settings).
+    the nominal band range (the design's settings); band_limiting: the basis's
+    (:func:`weighted_band_hz`: the weighted a_w over the same range as evaluate's;
+    the unweighted r.m.s. over the band edges).
     """
     fs = response.fs_hz
     lo, hi = _check_fs(fs, f_min_hz, f_max_hz)
+    w_lo, w_hi = weighted_band_hz(f_min_hz, f_max_hz, band_limiting)
     wz = digital_weighting("Wk", fs).apply(response.signal("seat_z"))
     wy = digital_weighting("Wd", fs).apply(response.signal("seat_y"))
-    a_wz = _rms(band_limit(wz, fs, lo, hi))
-    a_wy = _rms(band_limit(wy, fs, lo, hi))
+    a_wz = _rms(band_limit(wz, fs, w_lo, w_hi))
+    a_wy = _rms(band_limit(wy, fs, w_lo, w_hi))
     factors = {k: float(v) for k, v in dict(axis_factors).items()}
     a_v = iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, factors)
     have = set(response.outputs)
@@ -239,7 +256,8 @@ def _component_responses(design: Design, speed_kmh: float, track: str, outputs, 
     ISO 2631-1 weighting name or None (unweighted) per output."""
     s = design.settings
     model = build_model(design, speed_kmh)
-    lo, hi = metric_band_hz(s.f_min_hz, s.f_max_hz)
+    # the range of the weighted metrics whose scatter this predicts (the basis's)
+    lo, hi = weighted_band_hz(s.f_min_hz, s.f_max_hz, s.evaluation_basis.band_limiting)
     f = np.geomspace(lo, hi, int(n_freq))
     w = 2 * np.pi * f
     r = frf(model, f, list(outputs))
@@ -443,12 +461,13 @@ def compare_routes(
         reference = s.bump_stop_reference
     stops = bump_stops(model, reference=reference)
     lin = simulate(model, real, progress=progress)
+    limiting = s.evaluation_basis.band_limiting
     td_lin = time_domain_metrics(lin, axis_factors=fd.axis_factors, f_min_hz=s.f_min_hz,
-                                 f_max_hz=s.f_max_hz)
+                                 f_max_hz=s.f_max_hz, band_limiting=limiting)
     if nonlinear:
         resp = simulate(model, real, stops=stops, progress=progress, x0=lin.x0)
         td = time_domain_metrics(resp, axis_factors=fd.axis_factors, f_min_hz=s.f_min_hz,
-                                 f_max_hz=s.f_max_hz)
+                                 f_max_hz=s.f_max_hz, band_limiting=limiting)
         report = resp.stops
     else:
         resp, td, report = lin, td_lin, exceedance_report(lin, stops)
