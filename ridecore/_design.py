@@ -45,6 +45,7 @@ from ._validation import (
     check_domain,
     check_finite,
     check_keys,
+    check_mapping,
     check_name,
     check_positive,
     check_table,
@@ -86,7 +87,9 @@ OPTIONAL_SETTINGS = {
 
 #: running speeds the model honours: up to 600 km/h, above the wheel-rail speed
 #: record (574.8 km/h, TGV 2007); the linear model is not meant beyond it
-SPEED_KMH = Domain(0.0, 600.0, "up to 600 km/h, above the wheel-rail speed record of 574.8 km/h")
+SPEED_KMH = Domain(1.0, 600.0, "from 1 km/h, below which the creep forces' damping (creep coefficient / "
+                   "speed) outruns double precision, up to 600 km/h, above the wheel-rail speed record "
+                   "of 574.8 km/h")
 #: the comfort frequency range: within 0.1-400 Hz, where ISO 2631-1:1997 tabulates
 #: its frequency weightings (Table 3)
 FREQUENCY_HZ = Domain(0.1, 400.0, "ISO 2631-1:1997 Table 3 tabulates the weightings over 0.1-400 Hz")
@@ -234,6 +237,7 @@ class Design:
         breaking a relation between parameters, raises ParameterError naming the
         parameter, value, unit and the allowed domain with its reason.
         """
+        overrides = check_mapping(overrides, "overrides", "{parameter name: value in SI}")
         params = dict(self.parameters)
         for key, value in overrides.items():
             check_name(key, params)

@@ -142,6 +142,26 @@ def _at(speed_m_s) -> str:
     return f" at {float(v.max()) * 3.6:.1f} km/h" if v.size and np.all(np.isfinite(v)) else ""
 
 
+#: below this speed (km/h) an ill-conditioned system is first blamed on the speed: the
+#: creep forces' damping (creep coefficient / speed) grows as 1/speed, and on the
+#: paper design alone sets the fastest rate below ~30 km/h (5.5e5 1/s at 1 km/h)
+_SLOW_KMH = 30.0
+
+
+def _slow_hint(speed_m_s, worst: float) -> str:
+    """At a low speed, the speed the fastest rate ``worst`` (1/s) asks for if it is the
+    creep damping (rate ~ 1/speed), as the first cause; '' at other speeds."""
+    v = np.asarray(speed_m_s if speed_m_s is not None else np.nan, dtype=float)
+    if not v.size or not np.all(np.isfinite(v)) or not np.isfinite(worst):
+        return ""
+    kmh = float(v.min()) * 3.6
+    if kmh >= _SLOW_KMH:
+        return ""
+    need = kmh * worst / MAX_RATE
+    return (f"at {kmh:.3g} km/h the creep damping (creep coefficient / speed) is the likely cause: "
+            f"expected speed_kmh >= {need:.2g} km/h for this design (the rate falls as 1/speed); else ")
+
+
 def stability_margin(lam: np.ndarray, speed_m_s=None) -> np.ndarray:
     """max Re(lambda) - UNSTABLE_ABS (1/s) over the last axis of ``lam`` (..., n):
     > 0 is unstable.  The one stability predicate (the evaluation, the time
@@ -156,8 +176,8 @@ def stability_margin(lam: np.ndarray, speed_m_s=None) -> np.ndarray:
         raise IllConditionedError(
             f"ill-conditioned system{_at(speed_m_s)}: expected eigenvalues with |lambda| <= "
             f"{MAX_RATE:g} 1/s (double precision then resolves growth rates of {UNSTABLE_ABS:g} "
-            f"1/s), got {worst:.3g} 1/s; a mass, inertia, stiffness or damping is out of "
-            "proportion to the rest of the model"
+            f"1/s), got {worst:.3g} 1/s; {_slow_hint(speed_m_s, worst)}a mass, inertia, stiffness or "
+            "damping is out of proportion to the rest of the model"
         )
     return np.max(lam.real, axis=-1, initial=-np.inf) - UNSTABLE_ABS
 

@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ._frf import check_conditioning, stability_margin, state_matrix
+from ._validation import ParameterError
 
 __all__ = ["Mode", "OverdampedRoot", "ModalAnalysis", "modal_analysis", "modes", "hunting_speed",
            "hunting_speeds", "HuntingResult", "HuntingSpeeds", "dof_label"]
@@ -119,6 +120,9 @@ def modal_analysis(model, *, min_hz: float = 1e-6) -> ModalAnalysis:
     over-damped roots.  Eigenvalues with |lam|/2pi below min_hz (free
     coordinates such as the head's longitudinal DoF) are skipped.
     """
+    if not all(hasattr(model, a) for a in ("M", "C", "K", "n_dof")):
+        raise ParameterError(f"model: expected a Model (ridecore.build_model(design)), got {model!r} "
+                             f"({type(model).__name__})")
     A = state_matrix(model.M, model.C, model.K)
     lam, V = np.linalg.eig(A)
     n = model.n_dof

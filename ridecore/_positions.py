@@ -203,6 +203,9 @@ def _resolve_positions(design: Design, positions) -> tuple[Position, ...]:
     if isinstance(positions, str | Position) or (isinstance(positions, tuple) and len(positions) == 2
                                                  and not isinstance(positions[0], str | tuple | list | Position)):
         positions = [positions]
+    if not isinstance(positions, Sequence | np.ndarray):
+        raise ParameterError(f"positions: expected names ({', '.join(EN12299_POSITIONS)}), (x, y) pairs in m "
+                             f"or Position objects, got {positions!r} ({type(positions).__name__})")
     out = []
     for k, p in enumerate(positions):
         if isinstance(p, str):
@@ -336,10 +339,13 @@ def position_arrays(
     change the seat or the human.  Raises what build_model and the response raise
     (ParameterError, UnstableSystemError) for the whole chunk.
     """
+    from .engine._limits import check_n_freq
+
     speed, track_name, factor_set = _settings(design, speed_kmh, track, axis_factors)
     pos = _resolve_positions(design, positions)
     ov = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in (overrides or {}).items()}
     n_designs = max((v.size for v in ov.values()), default=1)
+    n_freq = check_n_freq(n_freq, n_designs * len(pos))
     step = max(1, _PASS_POSITIONS // len(pos))
     parts = [_position_pass(design, {k: v[a:a + step] for k, v in ov.items()} or None, pos, speed, track_name,
                             factor_set, int(n_freq)) for a in range(0, n_designs, step)]

@@ -253,6 +253,12 @@ def load_scatter(ref: str | Path, design: str | Design = "paper") -> Scatter:
 def scatter_from_dict(data: Mapping, design: Design, *, path: Path | None = None) -> Scatter:
     """Validate a parsed scatter file (the TOML's tables) for ``design``."""
     where = f"scatter file {path.name}" if path is not None else "scatter"
+    if not isinstance(design, Design):
+        raise ParameterError(f"design: expected a Design (ridecore.load_design({design!r}) for a name), got "
+                             f"{design!r} ({type(design).__name__})")
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"data: expected the scatter's tables as a mapping, got {data!r} "
+                             f"({type(data).__name__})")
     for key in data:
         check_valid_key(key, SCATTER_KEYS, where, "scatter key")
     name = check_type(data.get("name", path.stem if path is not None else "scatter"), str, f"{where}: name")

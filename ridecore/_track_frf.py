@@ -260,7 +260,7 @@ def track_frfs(
     outputs: output names of the model (``model.selectors``: seat_z, head_z,
     floor_z, every DoF, every suspension element elongation).
     input: one of :data:`FRF_INPUTS` (module docstring: definitions, lag and sign).
-    speed_kmh: speed, km/h (default the design's), within (0, 600] km/h and below
+    speed_kmh: speed, km/h (default the design's), within [1, 600] km/h and below
     the hunting speed (an unstable coach has no steady response).
     f_hz: (n_freq,) positive, strictly increasing frequencies up to 400 Hz (default
     :func:`frf_grid` of the design's comfort range, FRF_N_FREQ points).

@@ -30,6 +30,10 @@ __all__ = [
     "check_domain",
     "check_valid_key",
     "check_type",
+    "check_int",
+    "check_mapping",
+    "check_sample",
+    "check_names",
     "closest",
     "as_rng",
 ]
@@ -87,10 +91,15 @@ def check_finite(value: float, name: str, unit: str, *, strict: bool = False) ->
     numeric string is refused rather than parsed.  Integers beyond the float range
     (TOML holds them exactly) are refused in either mode.
     """
-    if strict and (isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.integer | np.floating)):
+    # a bool is never a number (True would be read as 1), in either mode: every
+    # entry point that checks a value through here refuses evaluate(speed_kmh=True)
+    if isinstance(value, bool | np.bool_) or (strict and not isinstance(
+            value, int | float | np.integer | np.floating)):
         raise ParameterError(
             f"{name}: expected a number in {unit}, got {value!r} ({_type_word(value)})"
         )
+    if isinstance(value, str | bytes):  # "100" is text, not a speed: refused, not parsed
+        raise ParameterError(f"{name}: expected a number in {unit}, got {value!r} (a string)")
     try:
         v = float(value)
     except OverflowError:
@@ -107,6 +116,35 @@ def check_finite(value: float, name: str, unit: str, *, strict: bool = False) ->
     return v
 
 
+def check_int(value, name: str, lower: int | None = None, upper: int | None = None, what: str = "") -> int:
+    """``value`` as an int if it is an integer (Python's or numpy's; not a bool, not a
+    float such as 300.5 or 300.0, not a string) within [lower, upper], else
+    ParameterError naming ``name``; ``what`` says what the count counts ("frequencies")."""
+    noun = f"an integer number of {what}" if what else "an integer"
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise ParameterError(f"{name}: expected {noun}, got {value!r} ({_type_word(value)})")
+    v = int(value)
+    if (lower is not None and v < lower) or (upper is not None and v > upper):
+        span = (f"from {lower} to {upper}" if lower is not None and upper is not None
+                else f"of at least {lower}" if lower is not None else f"of at most {upper}")
+        raise ParameterError(f"{name}: expected {noun} {span}, got {v}")
+    return v
+
+
+def check_mapping(value, name: str, what: str = "{name: value}") -> dict:
+    """``value`` as a dict if it is a mapping with string keys, else ParameterError
+    naming ``name`` and what was expected (a string or a list of pairs is no mapping)."""
+    from collections.abc import Mapping
+
+    if not isinstance(value, Mapping):
+        raise ParameterError(f"{name}: expected a mapping {what}, got {value!r} ({_type_word(value)})")
+    for k in value:
+        if not isinstance(k, str):
+            raise ParameterError(f"{name}: expected string keys (parameter names), got the key {k!r} "
+                                 f"({_type_word(k)})")
+    return dict(value)
+
+
 def _type_word(value) -> str:
     """The TOML word for a value's type, for messages."""
     if isinstance(value, bool | np.bool_):
@@ -117,6 +155,10 @@ def _type_word(value) -> str:
         return "a table"
     if isinstance(value, list | tuple):
         return "an array"
+    if isinstance(value, int | np.integer):
+        return "an integer"
+    if isinstance(value, float | np.floating):
+        return "a float"
     return type(value).__name__
 
 
@@ -204,6 +246,43 @@ def as_float_array(x, name: str, unit: str, ndim: int | None = None) -> np.ndarr
     if not np.all(np.isfinite(a)):
         raise ParameterError(f"{name}: expected finite values in {unit}, got non-finite entries")
     return a
+
+
+def check_sample(X, n_cols: int | None, name: str = "X") -> np.ndarray:
+    """``X`` as a float array (N, n_cols): a sample of N rows, one column per parameter
+    (a 1-d array is one row).  ParameterError naming ``name`` for anything else:
+    more than 2 dimensions, the wrong number of columns, text or objects (a string
+    "1.0" is refused, not parsed), booleans."""
+    try:
+        raw = np.asarray(X)
+    except (TypeError, ValueError) as err:  # ragged nested lists
+        raise ParameterError(f"{name}: expected a 2-d array of numbers (N rows, one column per parameter), "
+                             f"got {type(X).__name__} that is no array ({err})") from None
+    if raw.dtype.kind not in "iuf":
+        what = {"U": "strings", "S": "bytes", "O": "objects", "b": "booleans", "c": "complex numbers"}.get(
+            raw.dtype.kind, f"dtype {raw.dtype}")
+        raise ParameterError(f"{name}: expected a 2-d array of real numbers (N rows, one column per "
+                             f"parameter), got {what} (dtype {raw.dtype}, shape {raw.shape})")
+    if raw.ndim > 2:
+        raise ParameterError(f"{name}: expected a 2-d array (N rows, one column per parameter), got shape "
+                             f"{raw.shape} ({raw.ndim}-d)")
+    a = np.atleast_2d(raw.astype(float))
+    if n_cols is not None and a.shape[1] != n_cols:
+        raise ParameterError(f"{name}: expected {n_cols} columns (one per parameter), got shape {a.shape}")
+    return a
+
+
+def check_names(value, name: str) -> tuple[str, ...]:
+    """``value`` as a tuple of strings (parameter or output names), else ParameterError
+    naming ``name``: a bare string is refused (it would be read letter by letter)."""
+    if isinstance(value, str) or not isinstance(value, Iterable):
+        raise ParameterError(f"{name}: expected a sequence of names (a tuple or list of strings), got "
+                             f"{value!r} ({_type_word(value)})")
+    out = tuple(value)
+    for v in out:
+        if not isinstance(v, str):
+            raise ParameterError(f"{name}: expected names (strings), got {v!r} ({_type_word(v)})")
+    return out
 
 
 def as_rng(seed) -> np.random.Generator:

@@ -128,7 +128,7 @@ def test_every_domain_holds_the_paper_design_and_has_a_reason():
 @pytest.mark.parametrize(
     ("changes", "pattern"),
     [
-        ({"speed_kmh": 1.0e4}, r"speed_kmh: expected a value in \[0, 600\] km/h \(up to 600 km/h"),
+        ({"speed_kmh": 1.0e4}, r"speed_kmh: expected a value in \[1, 600\] km/h \(from 1 km/h, .*up to 600 km/h"),
         ({"f_max_hz": 1.0e6}, r"f_max_hz: expected a value in \[0.1, 400\] Hz \(ISO 2631-1:1997 Table 3"),
         ({"f_min_hz": 1.0e-300}, r"f_min_hz: expected a value in \[0.1, 400\] Hz"),
     ],

@@ -397,7 +397,7 @@ api(3, "route-length-zero", "error", _route(route_text(tangent=TANGENT.replace("
     match=r"length_m")
 api(3, "route-speed-huge", "error", _route(route_text(tangent=TANGENT.replace("speed_kmh = 100.0",
                                                                                 "speed_kmh = 1e4"))),
-    match=r"speed_kmh: expected a value in \[0, 600\] km/h")
+    match=r"speed_kmh: expected a value in \[1, 600\] km/h")
 api(3, "route-key-typo", "error", _route(route_text(tangent=TANGENT.replace("length_m", "lenght_m"))),
     match=r"lenght_m.*did you mean 'length_m'")
 api(3, "route-curve-radius-zero", "error", _route(route_text(

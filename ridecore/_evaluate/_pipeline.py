@@ -4,12 +4,10 @@ evaluate_rows that studies and optimisers call (through ridecore.engine).
 
 from __future__ import annotations
 
-import numpy as np
-
 from .. import iso2631
 from .._design import SPEED_KMH, Design, load_design
 from .._model import unbatched_parameters
-from .._validation import RideCoreError, check_choice, check_domain, check_positive
+from .._validation import RideCoreError, check_choice, check_domain, check_names, check_positive, check_sample
 from ._grid import DEFAULT_N_FREQ, quadrature
 from ._kernel import _human_key, _rigid_seat_frf, metric_arrays
 from ._results import RideAnalysis, RideMetrics, _row_metrics
@@ -40,8 +38,8 @@ def evaluate_rows(
     :func:`evaluate` (tests/test_evaluate.py); rows that fail on their own
     (invalid value, unstable) are found by falling back to row-by-row evaluation.
     """
-    X = np.atleast_2d(np.asarray(X, dtype=float))
-    names = tuple(names)
+    names = check_names(names, "names")
+    X = check_sample(X, len(names))
     designs: list = []
     for row in X:
         try:

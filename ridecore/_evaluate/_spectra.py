@@ -165,6 +165,9 @@ class _SpectraBatch:
 def _spectra(design, overrides, speed_kmh, track, n_freq, extra_outputs=()) -> _SpectraBatch:
     """Spectra of ``design``, or with ``overrides`` ({name: array (B,)} of
     non-geometric parameters) of B designs from one batched model."""
+    from ..engine._limits import check_n_freq  # an integer grid that fits, before any allocation
+
+    n_freq = check_n_freq(n_freq, max((np.size(v) for v in (overrides or {}).values()), default=1))
     s = design.settings
     speed_kmh = s.speed_kmh if speed_kmh is None else speed_kmh
     V = kmh_to_m_s(speed_kmh)

@@ -25,7 +25,14 @@ import numpy as np
 
 from .._design import Design
 from .._positions import WORST as WORST_POSITION
-from .._validation import ParameterError, check_choice, check_name, check_positive
+from .._validation import (
+    ParameterError,
+    check_choice,
+    check_name,
+    check_names,
+    check_positive,
+    check_sample,
+)
 from ._failure import ROW_ERRORS, Failure, failure_of
 
 __all__ = ["RideFunction", "VectorFunction", "RowResults", "HuntingSearch", "SPEED", "HUNTING",
@@ -130,10 +137,23 @@ class RideFunction:
     n_freq: int | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "names", tuple(self.names))
-        object.__setattr__(self, "outputs", tuple(self.outputs))
+        if not isinstance(self.base, Design):
+            raise ParameterError(f"base: expected a Design (ridecore.load_design), got {self.base!r} "
+                                 f"({type(self.base).__name__})")
+        object.__setattr__(self, "names", check_names(self.names, "names"))
+        object.__setattr__(self, "outputs", check_names(self.outputs, "outputs"))
+        if isinstance(self.speeds_kmh, str) or not isinstance(self.speeds_kmh, tuple | list | np.ndarray):
+            raise ParameterError(f"speeds_kmh: expected a sequence of speeds in km/h, got {self.speeds_kmh!r}")
         object.__setattr__(self, "speeds_kmh", tuple(float(check_positive(v, "speeds_kmh", "km/h"))
                                                      for v in self.speeds_kmh))
+        if self.n_freq is not None:
+            from ._limits import check_n_freq
+
+            object.__setattr__(self, "n_freq", check_n_freq(self.n_freq))
+        if not isinstance(self.hunting, HuntingSearch):
+            raise ParameterError(f"hunting: expected a HuntingSearch, got {self.hunting!r}")
+        if self.track is not None and not isinstance(self.track, str):
+            raise ParameterError(f"track: expected a track spectrum name or None, got {self.track!r}")
         for n in self.names:
             if n != SPEED:
                 check_name(n, self.base.parameters)
@@ -161,9 +181,7 @@ class RideFunction:
         return p.get(output, "mean") if isinstance(p, Mapping) else p
 
     def __call__(self, X) -> RowResults:
-        X = np.atleast_2d(np.asarray(X, dtype=float))
-        if X.shape[1] != len(self.names):
-            raise ParameterError(f"X: expected {len(self.names)} columns (one per parameter), got shape {X.shape}")
+        X = check_sample(X, len(self.names))
         N = X.shape[0]
         Y = np.full((N, len(self.outputs)), np.nan)
         fails: list[Failure | None] = [None] * N
@@ -356,7 +374,7 @@ class VectorFunction:
     vectorized: bool = False
 
     def __call__(self, X) -> RowResults:
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = check_sample(X, len(self.names) if self.names else None)
         n_out = len(self.outputs)
         if self.vectorized:
             Y = np.asarray(self.func(X), dtype=float).reshape(X.shape[0], n_out)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import ParameterError, RideCoreError, check_choice
+from .._validation import ParameterError, RideCoreError, check_choice, check_int, check_sample
 from ._failure import FAILURE_KINDS
 from ._progress import Progress
 from ._store import EvaluationStore
@@ -155,17 +155,19 @@ def evaluate_batch(
     as an optimiser's).  progress: a bar on stderr (or a Progress to advance).
     Returns a BatchResult with rows in input order.
     """
+    if not callable(fn) or isinstance(getattr(fn, "outputs", None), str) or not isinstance(
+            getattr(fn, "outputs", None), tuple | list):
+        raise ParameterError(f"fn: expected a model callable with outputs (a RideFunction or VectorFunction), "
+                             f"got {fn!r} ({type(fn).__name__})")
     check_choice(backend, "backend", BACKENDS)
-    X = np.atleast_2d(np.asarray(X, dtype=float))
     names = tuple(getattr(fn, "names", ()))
     outputs = tuple(fn.outputs)
-    if names and X.shape[1] != len(names):
-        raise ParameterError(f"X: expected {len(names)} columns (one per parameter), got shape {X.shape}")
-    if int(n_jobs) < 1:
-        raise ParameterError(f"n_jobs: expected at least 1 worker, got {n_jobs}")
-    c = CHUNK_SIZE if chunk_size is None else int(chunk_size)
-    if c < 1:
-        raise ParameterError(f"chunk_size: expected at least 1 row per chunk, got {chunk_size}")
+    X = check_sample(X, len(names) if names else None)
+    n_jobs = check_int(n_jobs, "n_jobs", 1, what="workers")
+    c = CHUNK_SIZE if chunk_size is None else check_int(chunk_size, "chunk_size", 1, what="rows per chunk")
+    row_offset = check_int(row_offset, "row_offset", 0, what="rows")
+    if store is not None and not isinstance(store, EvaluationStore):
+        raise ParameterError(f"store: expected an EvaluationStore or None, got {store!r}")
     N = X.shape[0]
     Y = np.full((N, len(outputs)), np.nan)
     errors: list[str | None] = [None] * N
