@@ -277,9 +277,11 @@ class Design:
 
     def save(self, path: str | Path, *, overwrite: bool = False) -> Path:
         path = Path(path)
-        if path.exists() and not overwrite:
+        if (path.exists() or path.is_symlink()) and not overwrite:
             raise ParameterError(f"design file {path}: expected a new path, got an existing file")
-        path.write_text(self.to_toml())
+        from ._outputs import write_text  # never through a symbolic link planted at path
+
+        write_text(path, self.to_toml())
         return path
 
 

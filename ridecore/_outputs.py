@@ -11,11 +11,13 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import csv
+import errno
 import json
 import math
 import os
 import re
 import shlex
+import stat
 import sys
 import textwrap
 import time
@@ -146,7 +148,10 @@ def _open_new(path: Path, newline: str | None = None, binary: bool = False):
     O_NOFOLLOW makes the open itself fail on a link, so no link planted between a
     check and the write can redirect a report."""
     path = Path(path)
-    flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0)
+    # O_NONBLOCK: a named pipe planted at path fails the open (no reader) or the
+    # fstat below (a reader) instead of blocking for ever; a regular file ignores it.
+    # Nothing is truncated before the fstat: O_TRUNC waits for it.
+    flags = os.O_WRONLY | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
     try:
         fd = os.open(path, flags, 0o644)
     except OSError as err:
@@ -154,7 +159,17 @@ def _open_new(path: Path, newline: str | None = None, binary: bool = False):
             raise RideCoreError(
                 f"{path}: expected a regular file to write, got a symbolic link "
                 f"(to {os.readlink(path)}); refusing to write through it") from None
+        if err.errno == errno.ENXIO:
+            raise RideCoreError(f"{path}: expected a regular file to write, got a named pipe") from None
         raise RideCoreError(f"{path}: cannot write ({err.strerror})") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        kind = "a named pipe" if stat.S_ISFIFO(st.st_mode) else "a folder" if stat.S_ISDIR(st.st_mode) else (
+            "a device or socket")
+        raise RideCoreError(f"{path}: expected a regular file to write, got {kind}")
+    os.set_blocking(fd, True)
+    os.ftruncate(fd, 0)
     if binary:
         return open(fd, "wb")
     return open(fd, "w", encoding="utf-8", newline=newline)

@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ridecore import DEFAULT_OUT, ParameterError
+from ridecore import DEFAULT_OUT, ParameterError, write_text
 from ridecore.engine import (
     BatchResult,
     EvaluationStore,
@@ -31,6 +32,7 @@ from ridecore.engine import (
     VectorFunction,
     evaluate_batch,
     failure_counts,
+    open_regular,
     study_hash,
 )
 
@@ -192,11 +194,8 @@ def check_record(run_dir: Path, key: str, changed: str = "the study changed") ->
     """The run record's path in ``run_dir``; ParameterError if the folder holds the
     record of another sample (its hash is not ``key``), naming both hashes."""
     rec = run_dir / STUDY_RECORD
-    if rec.exists():
-        try:
-            old = json.loads(rec.read_text())
-        except json.JSONDecodeError:
-            old = {}
+    if rec.exists() or rec.is_symlink():
+        old = read_record(rec)
         if old.get("hash") not in (None, key):
             raise ParameterError(
                 f"run folder {run_dir}: expected study hash {key}, got {old.get('hash')} "
@@ -205,11 +204,48 @@ def check_record(run_dir: Path, key: str, changed: str = "the study changed") ->
     return rec
 
 
+#: the largest run record read: a record is ~2 kB; a cap refuses a runaway file
+MAX_RECORD_BYTES = 1 << 20
+
+
+def read_record(path: Path) -> dict:
+    """The run record ``path`` (study.json) as a dict, read only if it is a regular file
+    (no link, pipe or device) of at most MAX_RECORD_BYTES; ParameterError naming the
+    record and its damage (not JSON, where; not an object; a hash that is no string)."""
+    fd = open_regular(path, os.O_RDONLY, "run record")
+    with os.fdopen(fd, "rb") as fh:
+        raw = fh.read(MAX_RECORD_BYTES + 1)
+    if len(raw) > MAX_RECORD_BYTES:
+        raise ParameterError(f"run record {path}: expected at most {MAX_RECORD_BYTES} bytes, got more "
+                             "(not a record of this program; start a new run without --resume)")
+    try:
+        doc = json.loads(raw.decode("utf-8"), parse_constant=_no_constant)
+    except UnicodeDecodeError as err:
+        raise ParameterError(f"run record {path}: expected UTF-8 JSON, got byte {raw[err.start]:#04x} at offset "
+                             f"{err.start} (damaged; start a new run without --resume)") from None
+    except ValueError as err:
+        raise ParameterError(f"run record {path}: expected JSON, got damage at line {getattr(err, 'lineno', '?')} "
+                             f"column {getattr(err, 'colno', '?')} ({getattr(err, 'msg', err)}; start a new run "
+                             "without --resume)") from None
+    if not isinstance(doc, dict):
+        raise ParameterError(f"run record {path}: expected a JSON object, got {type(doc).__name__} "
+                             "(damaged; start a new run without --resume)")
+    for field, kind in (("hash", str), ("label", str), ("rows", int), ("study", dict)):
+        if field in doc and (not isinstance(doc[field], kind) or isinstance(doc[field], bool)):
+            raise ParameterError(f"run record {path}: {field}: expected {kind.__name__}, got {doc[field]!r} "
+                                 "(damaged; start a new run without --resume)")
+    return doc
+
+
+def _no_constant(token: str):
+    raise ValueError(f"non-JSON token {token}")
+
+
 def _write_record(run_dir: Path, study: Study, key: str, n_rows: int) -> None:
     rec = check_record(run_dir, key)
-    rec.write_text(json.dumps({"hash": key, "rows": n_rows, "label": study.label,
-                               "study": study.to_dict()}, indent=2) + "\n")
-    (run_dir / "study.toml").write_text(study.to_toml())
+    write_text(rec, json.dumps({"hash": key, "rows": n_rows, "label": study.label,
+                                "study": study.to_dict()}, indent=2) + "\n")  # never through a link
+    write_text(run_dir / "study.toml", study.to_toml())
 
 
 def recorded_seed(study: Study, out: str | Path | None) -> int | None:
@@ -222,9 +258,11 @@ def recorded_seed(study: Study, out: str | Path | None) -> int | None:
 
 
 def _read_record(d: Path) -> dict | None:
+    """The record of folder ``d``, None where it is damaged (a folder being looked
+    through, not the one resumed: check_record names the damage of that one)."""
     try:
-        return json.loads((d / STUDY_RECORD).read_text())
-    except (OSError, json.JSONDecodeError):
+        return read_record(d / STUDY_RECORD)
+    except ParameterError:
         return None
 
 
@@ -251,6 +289,12 @@ def find_run_dir(study: Study, key: str, out: str | Path | None) -> Path:
     same = [d.name for d in dirs if (_read_record(d) or {}).get("label") == study.label]
     hint = (f"; folders of {study.label} with other settings: {', '.join(same[:3])}"
             if same else "")
+    for d in dirs:  # a damaged record may be the folder meant: say which and how
+        try:
+            read_record(d / STUDY_RECORD)
+        except ParameterError as err:
+            hint += f"; {err}"
+            break
     raise ParameterError(
         f"--resume: expected a run folder of study {study.label} with hash {key} in {base}, "
         f"got none{hint}"

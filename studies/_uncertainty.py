@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ridecore import HUMAN_MASSES, PASSENGER, TRACK, Design, ParameterError, Scatter, check_sample_size
+from ridecore import HUMAN_MASSES, PASSENGER, TRACK, Design, ParameterError, Scatter, check_sample_size, write_text
 from ridecore.engine import (
     BatchResult,
     EvaluationStore,
@@ -500,4 +500,4 @@ def write_record(run_dir: Path, scatter: Scatter, key: str, n: int, seed: int) -
     by its hash): refuses a folder of another sample."""
     rec = check_record(run_dir, key, "the scatter, design, n or seed changed")
     doc = {"hash": key, "rows": n, "label": scatter.label, "study": {**scatter.to_dict(), "seed": seed, "n": n}}
-    rec.write_text(json.dumps(doc, indent=2) + "\n")
+    write_text(rec, json.dumps(doc, indent=2) + "\n")  # never through a planted link

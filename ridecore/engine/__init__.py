@@ -38,7 +38,7 @@ from ._run import (
     failure_counts,
     max_workers,
 )
-from ._store import EvaluationStore, StoredRow, study_hash
+from ._store import EvaluationStore, StoredRow, open_regular, study_hash
 
 __all__ = [
     "MAX_EVALUATIONS",
@@ -67,6 +67,7 @@ __all__ = [
     "CHUNK_SIZE",
     "max_workers",
     "EvaluationStore",
+    "open_regular",
     "StoredRow",
     "study_hash",
     "Progress",

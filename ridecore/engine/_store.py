@@ -13,15 +13,31 @@ of FAILURE_KINDS) and its x equals, bit for bit, the row the caller asks for;
 anything else is dropped, counted in ``n_rejected`` and recomputed.  The engine
 reuses whole chunks only, so a resumed batch is bit-identical to an
 uninterrupted one.  A lock file keeps a
-second writer out of the same store.
+second writer out of the same store, and is removed when the store is closed.
+
+Format 2 (issue 27): the header carries ``"format": 2`` and every row a ``"sum"``,
+the first 16 hex digits of the SHA-256 of its canonical JSON ``[row, x, y,
+error]``; a row whose sum is missing or does not match (a value edited by hand, a
+bit flipped on disk) is dropped, counted in ``n_rejected`` and recomputed.  A
+store written before (no sums) is still read: its header and lines stay, but
+every one of its rows lacks a sum and is recomputed (new rows are appended with
+sums), so an old store costs a recomputation, never a wrong value.  The checksum
+guards against damage, not against someone who recomputes it.
+
+Every open of the store and its lock refuses a symbolic link (O_NOFOLLOW: a link
+planted in the run folder is never written through) and anything but a regular
+file (O_NONBLOCK, then fstat: a named pipe planted there never blocks).
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import json
 import math
 import os
+import stat
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +47,49 @@ import numpy as np
 from .._validation import ParameterError
 from ._failure import FAILURE_KINDS
 
-__all__ = ["EvaluationStore", "StoredRow", "study_hash"]
+__all__ = ["EvaluationStore", "StoredRow", "study_hash", "row_sum", "open_regular", "STORE_FORMAT"]
+
+#: the store's format: 2 adds the per-row checksum ``sum`` (row_sum)
+STORE_FORMAT = 2
+
+
+def row_sum(i: int, x, y, e) -> str:
+    """The checksum of one stored row (16 hex digits of SHA-256 of ``[i, x, y, e]`` as
+    compact JSON, x and y with None for a non-finite value, as they are stored)."""
+    text = json.dumps([int(i), x, y, e], separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _file_word(mode: int) -> str:
+    for test, word in ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a named pipe"), (stat.S_ISSOCK, "a socket"),
+                       (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device")):
+        if test(mode):
+            return word
+    return "not a regular file"
+
+
+def open_regular(path: Path, flags: int, what: str, mode: int = 0o644) -> int:
+    """A file descriptor of ``path`` opened with ``flags`` plus O_NOFOLLOW and
+    O_NONBLOCK, if it is a regular file; else ParameterError naming ``what`` and the
+    path: a symbolic link is refused by the open itself (nothing is written through
+    it, whatever was planted between a check and the open), a named pipe, a device
+    or a folder after the open, without waiting for a writer."""
+    path = Path(path)
+    try:
+        fd = os.open(path, flags | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0), mode)
+    except OSError as err:
+        if path.is_symlink():
+            raise ParameterError(f"{what} {path}: expected a regular file, got a symbolic link (to "
+                                 f"{os.readlink(path)}); refusing to follow it") from None
+        raise ParameterError(f"{what} {path}: expected a readable, writable regular file, got "
+                             f"{err.strerror}") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        raise ParameterError(f"{what} {path}: expected a regular file, got {_file_word(st.st_mode)}")
+    if flags & (os.O_WRONLY | os.O_RDWR):
+        os.set_blocking(fd, True)  # a regular file: ordinary writes from here
+    return fd
 
 
 def study_hash(payload: Mapping) -> str:
@@ -99,11 +157,11 @@ class EvaluationStore:
         """{row: StoredRow} of every well-formed line; raises ParameterError when the
         store belongs to another batch (its hash differs)."""
         self.n_rejected = 0
-        if not self.path.exists():
+        if not self.path.exists() and not self.path.is_symlink():
             return {}
-        if not self.path.is_file():
-            raise ParameterError(f"evaluation store {self.path}: expected a regular file, got something else")
-        lines = self.path.read_text(errors="replace").splitlines()
+        fd = open_regular(self.path, os.O_RDONLY, "evaluation store")
+        with os.fdopen(fd, "rb") as fh:
+            lines = fh.read().decode("utf-8", errors="replace").splitlines()
         if not lines:
             return {}
         try:
@@ -142,6 +200,11 @@ class EvaluationStore:
         i, x, y, e = rec.get("row"), rec.get("x"), rec.get("y"), rec.get("error")
         if not isinstance(i, int) or isinstance(i, bool) or i < 0:
             return None
+        try:  # format 2: the row's checksum; a row without one (an older store) is recomputed
+            if rec.get("sum") != row_sum(i, x, y, e):
+                return None
+        except (TypeError, ValueError):  # values no store writes
+            return None
         if not (isinstance(x, list) and isinstance(y, list) and len(y) == len(self.outputs)):
             return None
         if self.names and len(x) != len(self.names):
@@ -164,19 +227,22 @@ class EvaluationStore:
     def open_for_append(self):
         """Lock the store and open it for appending (writing the header if new)."""
         self._acquire()
-        new = not self.path.exists() or self.path.stat().st_size == 0
-        if not new:
-            # a kill mid-write leaves a partial last line: cut back to the last newline
-            with self.path.open("rb+") as raw:
-                data = raw.read()
-                end = data.rfind(b"\n") + 1
-                if end < len(data):
-                    raw.truncate(end)
-            new = end == 0
-        fh = self.path.open("a")
-        if new:
+        try:
+            fd = open_regular(self.path, os.O_RDWR | os.O_CREAT, "evaluation store")
+        except BaseException:
+            self._release()
+            raise
+        raw = os.fdopen(fd, "rb+")
+        # a kill mid-write leaves a partial last line: cut back to the last newline
+        data = raw.read()
+        end = data.rfind(b"\n") + 1
+        if end < len(data):
+            raw.truncate(end)
+        raw.seek(end)
+        fh = io.TextIOWrapper(raw, encoding="utf-8")
+        if end == 0:
             fh.write(json.dumps({"hash": self.key, "names": list(self.names),
-                                 "outputs": list(self.outputs)}) + "\n")
+                                 "outputs": list(self.outputs), "format": STORE_FORMAT}) + "\n")
             fh.flush()
             os.fsync(fh.fileno())
         return fh
@@ -188,16 +254,17 @@ class EvaluationStore:
     @staticmethod
     def append(fh, rows: Sequence[int], xs, ys, errs: Sequence[str | None]) -> None:
         for i, x, y, e in zip(rows, xs, ys, errs):
-            fh.write(json.dumps({"row": int(i), "x": [_finite_or_none(v) for v in x],
-                                 "y": [_finite_or_none(v) for v in y], "error": e},
-                                allow_nan=False) + "\n")
+            xs_, ys_ = [_finite_or_none(v) for v in x], [_finite_or_none(v) for v in y]
+            fh.write(json.dumps({"row": int(i), "x": xs_, "y": ys_, "error": e,
+                                 "sum": row_sum(i, xs_, ys_, e)}, allow_nan=False) + "\n")
         fh.flush()
         os.fsync(fh.fileno())
 
     def _acquire(self) -> None:
         import fcntl
 
-        lock = self.path.with_name(self.path.name + ".lock").open("w")
+        path = self._lock_path()
+        lock = os.fdopen(open_regular(path, os.O_WRONLY | os.O_CREAT, "evaluation store lock"), "w")
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -207,7 +274,13 @@ class EvaluationStore:
                 "by another process (wait for it to finish)") from None
         self._lock = lock
 
+    def _lock_path(self) -> Path:
+        return self.path.with_name(self.path.name + ".lock")
+
     def _release(self) -> None:
         if self._lock is not None:
+            # removed while still held, so a finished run folder holds no .lock file
+            with contextlib.suppress(OSError):
+                os.unlink(self._lock_path())
             self._lock.close()
             self._lock = None
