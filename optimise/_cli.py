@@ -17,6 +17,7 @@ from ridecore import (
     add_axis_factors_argument,
     add_figure_arguments,
     check_axis_factors,
+    check_sample_size,
     figure_options,
     json_text,
     load_design,
@@ -33,7 +34,13 @@ from ridecore import (
     write_csv,
     write_json,
 )
-from ridecore.engine import evaluate_batch, resolve_backend
+from ridecore.engine import (
+    MAX_EVALUATIONS,
+    SECONDS_PER_EVALUATION,
+    evaluate_batch,
+    physical_memory_bytes,
+    resolve_backend,
+)
 from ridecore.iso2631 import AXIS_FACTORS, comfort_label
 
 from ._evaluator import Evaluator
@@ -134,6 +141,33 @@ def _check_arguments(args, problem: Problem) -> int:
     return jobs
 
 
+def check_robust_work(budget, n_scatter, dim: int, jobs) -> int:
+    """The model evaluations of a robust optimisation (budget candidates, each n_scatter
+    scatter rows) as an int if they are at most MAX_EVALUATIONS and the sample fits in
+    memory; else ParameterError with the estimate (evaluations, time on ``jobs``
+    workers at SECONDS_PER_EVALUATION, the sample's memory) and the limit, before the
+    sample is drawn."""
+    n = check_sample_size(n_scatter, "--n-scatter")
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise ParameterError(f"--budget: expected a positive integer number of candidates, got {budget!r}")
+    workers = max(1, jobs if isinstance(jobs, int) and not isinstance(jobs, bool) else 1)
+    rows = budget * n
+    hours = rows * SECONDS_PER_EVALUATION / workers / 3600.0
+    # the sample (n rows of the scatter's inputs and the five human masses) and one
+    # candidate's batch of n rows (its inputs and outputs), three copies each
+    mem = 3 * 8.0 * n * (dim + 5) * 2
+    est = (f"--budget {budget} x --n-scatter {n} = {rows} model evaluations (about {hours:.3g} h on "
+           f"{workers} worker{'s' if workers > 1 else ''}; the sample {mem / 2 ** 30:.3g} GiB)")
+    if mem > 0.5 * physical_memory_bytes():
+        raise ParameterError(f"--n-scatter: expected a sample that fits in half this machine's memory "
+                             f"({0.5 * physical_memory_bytes() / 2 ** 30:.3g} GiB), got {est}")
+    if rows > MAX_EVALUATIONS:
+        raise ParameterError(f"--n-scatter: expected at most {MAX_EVALUATIONS} model evaluations (about "
+                             f"{MAX_EVALUATIONS * SECONDS_PER_EVALUATION / 60:.0f} min on one worker), got {est}; "
+                             "lower --n-scatter or --budget")
+    return rows
+
+
 def with_axis_factors(problem: Problem, axis_factors: str | None) -> Problem:
     """``problem`` with its base design evaluating a_v with the axis-factor set
     ``axis_factors`` (None: unchanged); the evaluation hash covers the design's
@@ -149,6 +183,7 @@ def run(args) -> int:
     problem = with_axis_factors(load_problem(args.problem, design=args.design), args.axis_factors)
     if args.robust is not None:  # common random numbers: one fixed scatter sample for every candidate
         scatter = load_scatter(args.robust, problem.base)
+        check_robust_work(args.budget, args.n_scatter, scatter.dimension, args.jobs)  # before the sample
         problem = robust(problem, sample_from_scatter(scatter, args.n_scatter,
                                                       scatter.seed if scatter.seed is not None else args.seed),
                          statistic=args.statistic, max_exceedance=args.max_exceedance)
