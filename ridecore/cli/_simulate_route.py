@@ -33,6 +33,7 @@ from .. import iso2631
 from .._outputs import json_text, new_run_dir, write_csv, write_json
 from .._validation import ParameterError
 from ..timedomain import metric_band_hz, simulate_route, weighted_record
+from ..timedomain._route import check_events_resolved
 from ..track import load_route
 
 __all__ = ["run_route"]
@@ -65,6 +66,7 @@ def run_route(args, design, seed: int, figs) -> int:
     """Run ``design`` along ``args.route``; write route.csv, route.json; print the tables."""
     _check_exclusive(args)
     route = load_route(args.route)
+    check_events_resolved(route, args.fs, "--fs")  # before the note and the run
     print(f"ride simulate: {design.name} along route {route.path or args.route} "
           f"({route.length_m / 1000:.2f} km, {len(route.sections)} sections), seed {seed}", file=sys.stderr)
     res = simulate_route(design, route, fs_hz=args.fs, seed=seed, amplitudes=args.amplitudes)

@@ -80,7 +80,7 @@ from .._model import build_model
 from .._stages import GRAVITY
 from .._validation import ParameterError, as_rng, check_choice, check_positive
 from ..track import input_names, wheelset_lags
-from ..track._route import NO_IRREGULARITY, Route, load_route
+from ..track._route import EVENT_MIN_SAMPLES, NO_IRREGULARITY, Route, load_route
 from ._realisation import AMPLITUDES, DEFAULT_FS_HZ, TrackRealisation, track_realisation
 from ._simulate import (
     DEFAULT_ACCELERATIONS,
@@ -232,8 +232,24 @@ def _trc_series(prof, x_ref: float) -> _Series:
     return _Series(Y, 2 * math.pi / (n * prof.dx_m), x_ref)
 
 
+def check_events_resolved(route: Route, fs: float, what: str = "fs_hz") -> None:
+    """ParameterError naming the first event the sampling rate ``fs`` (Hz) cannot see:
+    fewer than EVENT_MIN_SAMPLES samples over its length at its section's speed,
+    with the rate it needs (the samples would step over it: never dropped silently)."""
+    for e in route.events:
+        s = route.sections[int(route.section_at(e.chainage_m))]
+        need = e.min_fs_hz(s.speed_m_s)
+        if fs < need:
+            raise ParameterError(
+                f"{what}: expected a sampling rate of at least {need:.4g} Hz to resolve event {e.index + 1} "
+                f"({e.name}, {e.kind} {e.length_m:g} m long at {s.speed_kmh:g} km/h: {EVENT_MIN_SAMPLES} samples "
+                f"over its {e.length_m / s.speed_m_s * 1e3:.3g} ms), got {fs:g} Hz "
+                f"({e.length_m / s.speed_m_s * fs:.2g} samples: they would step over it)")
+
+
 def _check_route(route: Route, fs: float, b0: float, design_name: str) -> None:
     where = f"route {route.name}"
+    check_events_resolved(route, fs)
     for s in route.sections:
         n = s.length_m / s.speed_m_s * fs
         if n < 64:

@@ -76,6 +76,12 @@ __all__ = [
 ROUTE_DIR = Path(__file__).resolve().parents[1] / "routes"
 SECTION_KINDS = ("tangent", "curve")
 EVENT_KINDS = ("dip", "joint", "switch")
+#: samples over an event's length that resolve it: the piecewise-linear input between
+#: 8 samples misses a cosine dip's depth by at most pi^2/256 = 3.9 % of it (the
+#: interpolation error h^2 |z''| / 8 with h = length / 8), a V joint's by 1/8 = 12.5 %
+#: at the worst phase; at fewer samples, a 0.05 m dip at 100 km/h and 250 Hz (0.45
+#: samples) vanishes between them (issue 27)
+EVENT_MIN_SAMPLES = 8
 RAILS = ("both", "left", "right")
 SIDES = ("left", "right")
 #: the ``track`` value of a section with smooth rails (no random irregularity)
@@ -156,6 +162,12 @@ class RouteEvent:
     length_m: float
     rail: str = "both"
     lateral_m: float = 0.0
+
+    def min_fs_hz(self, speed_m_s: float) -> float:
+        """The sampling rate (Hz) that resolves this event at ``speed_m_s``: at least
+        EVENT_MIN_SAMPLES samples over its length (below it the samples can step over
+        the event, and the response is the route's without it)."""
+        return EVENT_MIN_SAMPLES * float(speed_m_s) / self.length_m
 
     def shape(self, x: np.ndarray):
         """Rail shapes (…, 4) of [z_L, z_R, y_L, y_R] at chainages x (m) and their
