@@ -10,8 +10,10 @@ ridecore never names or imports them (the layer rule, tests/test_layers.py).
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import os
+import re
 import sys
 
 from .._outputs import recording_command
@@ -51,8 +53,34 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, whose refusal of an unknown option names the closest known
+    ones (``--sped``: did you mean ``--speed``?) of the command given."""
+
+    subcommands: dict[str, argparse.ArgumentParser] = {}
+
+    def error(self, message: str):
+        m = re.match(r"unrecognized arguments: (.*)", message)
+        if m:
+            known = list(self._option_string_actions)
+            argv = getattr(self, "_argv", ())
+            for name, p in self.subcommands.items():
+                if name in argv:
+                    known += list(p._option_string_actions)
+                    break
+            hints = []
+            for tok in m.group(1).split():
+                if tok.startswith("-"):
+                    close = difflib.get_close_matches(tok.split("=", 1)[0], known, n=3, cutoff=0.8)
+                    if close:
+                        hints.append(f"{tok}: did you mean {' or '.join(close)}?")
+            if hints:
+                message = f"{message} ({'; '.join(hints)})"
+        super().error(message)
+
+
 def _build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="ride",
         description="Railway ride comfort: track-vehicle-human model, ISO 2631-1 metrics, "
         "sensitivity analysis and optimisation.",
@@ -60,6 +88,8 @@ def _build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ride (ridecore) {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+    subs: dict[str, argparse.ArgumentParser] = {}
+    parser.subcommands = subs
     for modname in subcommand_modules():
         try:
             mod = importlib.import_module(modname)
@@ -68,6 +98,7 @@ def _build_parser() -> argparse.ArgumentParser:
                 raise
             continue  # registered but not importable here; tests/test_cli.py checks all are present
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
+        subs[mod.NAME] = p
         mod.add_arguments(p)
         p.set_defaults(_run=mod.run)
     return parser
@@ -77,6 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``ride`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     parser = _build_parser()
+    parser._argv = tuple(argv)  # the command given, for the suggestion of a misspelt option
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse has printed its one-line usage error
