@@ -123,3 +123,53 @@ def test_non_numbers_never_pass():
         for name in ("m_3", "x_23", "c_56_z"):
             with pytest.raises(RideCoreError):
                 PAPER.with_overrides({name: bad})
+
+
+# -- issue 27: the library entry points take any Python object ---------------------
+
+#: objects of every kind a caller may pass by mistake: numbers of every type, bools,
+#: strings (numeric ones too), None, containers, arrays of the wrong shape or dtype
+_ANY = st.one_of(
+    st.integers(-10**20, 10**20), st.floats(allow_nan=True, allow_infinity=True), st.booleans(),
+    st.text(max_size=6), st.sampled_from(["300", "100", "m_3", "k_56_z", ""]), st.none(),
+    st.lists(st.floats(-1e6, 1e6), max_size=3), st.dictionaries(st.text(max_size=4), st.floats(), max_size=2),
+    st.sampled_from([np.ones((2, 1, 1)), np.array([["a"]]), np.array([[True]]), np.zeros((0, 1)),
+                     np.int64(300), np.float64(300.5), np.bool_(True), (("m_3", 1.0),), {3: 1.0}]),
+)
+
+
+def _clean(call):
+    """The call's result, or None after a RideCoreError of one line naming what it
+    refused; anything else (TypeError, AttributeError, ...) fails the test."""
+    try:
+        return call()
+    except RideCoreError as err:
+        assert str(err) and "\n" not in str(err), err
+        return None
+
+
+@settings(max_examples=40, deadline=None)
+@given(obj=_ANY)
+def test_any_object_into_the_api_is_a_ridecore_error_or_a_result(obj):
+    from ridecore.engine import VectorFunction, evaluate_batch
+
+    d = _clean(lambda: PAPER.with_overrides(obj))
+    assert d is None or isinstance(d, ridecore.Design)
+    _clean(lambda: PAPER.with_overrides({"k_56_z": obj}))
+    rf = RideFunction(PAPER, ("d_56_z",), ("a_v",))  # a parameter outside M, C, K: cheap rows
+    res = _clean(lambda: rf(obj))
+    if res is not None:
+        assert res.Y.shape[1] == 1 and len(res.failures) == res.Y.shape[0]
+        for y, f in zip(res.Y[:, 0], res.failures):
+            assert (f is not None and np.isnan(y)) or (f is None and np.isfinite(y))
+    vf = VectorFunction(lambda x: float(np.sum(x)), ("a",), ("y",))
+    b = _clean(lambda: evaluate_batch(vf, [[1.0]], n_jobs=obj, backend="sequential", progress=False))
+    assert b is None or b.ok.all()
+    _clean(lambda: evaluate_batch(obj, [[1.0]], progress=False))
+    # the refusals of speed_kmh and n_freq come before any evaluation; an accepted
+    # value is evaluated only at the default grid (a result must be finite)
+    for kw in ({"speed_kmh": obj}, {"n_freq": obj}):
+        if isinstance(obj, int | np.integer) and not isinstance(obj, bool | np.bool_) and 50 <= obj <= 600:
+            continue  # a valid value: evaluating it is test_random_values_...'s work, not this one's
+        m = _clean(lambda kw=kw: ridecore.evaluate(PAPER, **kw))
+        assert m is None or math.isfinite(m.a_v)
