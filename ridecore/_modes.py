@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ._frf import check_conditioning, stability_margin, state_matrix
-from ._validation import ParameterError
+from ._validation import ParameterError, show
 
 __all__ = ["Mode", "OverdampedRoot", "ModalAnalysis", "modal_analysis", "modes", "hunting_speed",
            "hunting_speeds", "HuntingResult", "HuntingSpeeds", "dof_label"]
@@ -121,7 +121,7 @@ def modal_analysis(model, *, min_hz: float = 1e-6) -> ModalAnalysis:
     coordinates such as the head's longitudinal DoF) are skipped.
     """
     if not all(hasattr(model, a) for a in ("M", "C", "K", "n_dof")):
-        raise ParameterError(f"model: expected a Model (ridecore.build_model(design)), got {model!r} "
+        raise ParameterError(f"model: expected a Model (ridecore.build_model(design)), got {show(model)} "
                              f"({type(model).__name__})")
     A = state_matrix(model.M, model.C, model.K)
     lam, V = np.linalg.eig(A)

@@ -41,7 +41,7 @@ from ._evaluate import DEFAULT_N_FREQ, frequency_grid, input_psd, metric_arrays
 from ._frf import frf
 from ._model import HUMAN_SEGMENTS, Model, _add_human, build_model, dof_selectors, kmh_to_m_s
 from ._response import lagged_response
-from ._validation import ParameterError, check_choice, check_domain, check_finite, check_positive
+from ._validation import ParameterError, check_choice, check_domain, check_finite, check_positive, show
 
 __all__ = ["Position", "PositionMetrics", "EN12299_POSITIONS", "en12299_positions", "position_metrics",
            "MAX_POSITIONS", "POSITION_METRICS", "WORST", "MAP_POINTS", "map_positions", "worst_positions",
@@ -205,7 +205,7 @@ def _resolve_positions(design: Design, positions) -> tuple[Position, ...]:
         positions = [positions]
     if not isinstance(positions, Sequence | np.ndarray):
         raise ParameterError(f"positions: expected names ({', '.join(EN12299_POSITIONS)}), (x, y) pairs in m "
-                             f"or Position objects, got {positions!r} ({type(positions).__name__})")
+                             f"or Position objects, got {show(positions)} ({type(positions).__name__})")
     out = []
     for k, p in enumerate(positions):
         if isinstance(p, str):

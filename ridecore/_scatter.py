@@ -62,6 +62,7 @@ from ._validation import (
     check_positive,
     check_type,
     check_valid_key,
+    show,
 )
 from .engine import SPEED, ride_outputs
 
@@ -255,9 +256,9 @@ def scatter_from_dict(data: Mapping, design: Design, *, path: Path | None = None
     where = f"scatter file {path.name}" if path is not None else "scatter"
     if not isinstance(design, Design):
         raise ParameterError(f"design: expected a Design (ridecore.load_design({design!r}) for a name), got "
-                             f"{design!r} ({type(design).__name__})")
+                             f"{show(design)} ({type(design).__name__})")
     if not isinstance(data, Mapping):
-        raise ParameterError(f"data: expected the scatter's tables as a mapping, got {data!r} "
+        raise ParameterError(f"data: expected the scatter's tables as a mapping, got {show(data)} "
                              f"({type(data).__name__})")
     for key in data:
         check_valid_key(key, SCATTER_KEYS, where, "scatter key")

@@ -35,6 +35,7 @@ __all__ = [
     "check_sample",
     "check_names",
     "closest",
+    "show",
     "as_rng",
 ]
 
@@ -96,7 +97,7 @@ def check_finite(value: float, name: str, unit: str, *, strict: bool = False) ->
     if isinstance(value, bool | np.bool_) or (strict and not isinstance(
             value, int | float | np.integer | np.floating)):
         raise ParameterError(
-            f"{name}: expected a number in {unit}, got {value!r} ({_type_word(value)})"
+            f"{name}: expected a number in {unit}, got {show(value)} ({_type_word(value)})"
         )
     if isinstance(value, str | bytes):  # "100" is text, not a speed: refused, not parsed
         raise ParameterError(f"{name}: expected a number in {unit}, got {value!r} (a string)")
@@ -109,7 +110,7 @@ def check_finite(value: float, name: str, unit: str, *, strict: bool = False) ->
         ) from None
     except (TypeError, ValueError):
         raise ParameterError(
-            f"{name}: expected a number in {unit}, got {value!r}"
+            f"{name}: expected a number in {unit}, got {show(value)}"
         ) from None
     if not math.isfinite(v):
         raise ParameterError(f"{name}: expected a finite value in {unit}, got {v!r}")
@@ -122,7 +123,7 @@ def check_int(value, name: str, lower: int | None = None, upper: int | None = No
     ParameterError naming ``name``; ``what`` says what the count counts ("frequencies")."""
     noun = f"an integer number of {what}" if what else "an integer"
     if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
-        raise ParameterError(f"{name}: expected {noun}, got {value!r} ({_type_word(value)})")
+        raise ParameterError(f"{name}: expected {noun}, got {show(value)} ({_type_word(value)})")
     v = int(value)
     if (lower is not None and v < lower) or (upper is not None and v > upper):
         span = (f"from {lower} to {upper}" if lower is not None and upper is not None
@@ -137,12 +138,21 @@ def check_mapping(value, name: str, what: str = "{name: value}") -> dict:
     from collections.abc import Mapping
 
     if not isinstance(value, Mapping):
-        raise ParameterError(f"{name}: expected a mapping {what}, got {value!r} ({_type_word(value)})")
+        raise ParameterError(f"{name}: expected a mapping {what}, got {show(value)} ({_type_word(value)})")
     for k in value:
         if not isinstance(k, str):
             raise ParameterError(f"{name}: expected string keys (parameter names), got the key {k!r} "
                                  f"({_type_word(k)})")
     return dict(value)
+
+
+def show(value, limit: int = 60) -> str:
+    """``value`` for a one-line message: an array by its shape and dtype, anything else
+    by its repr on one line, cut to ``limit`` characters."""
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape} ({value.dtype})"
+    text = " ".join(repr(value).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _type_word(value) -> str:
@@ -277,11 +287,11 @@ def check_names(value, name: str) -> tuple[str, ...]:
     naming ``name``: a bare string is refused (it would be read letter by letter)."""
     if isinstance(value, str) or not isinstance(value, Iterable):
         raise ParameterError(f"{name}: expected a sequence of names (a tuple or list of strings), got "
-                             f"{value!r} ({_type_word(value)})")
+                             f"{show(value)} ({_type_word(value)})")
     out = tuple(value)
     for v in out:
         if not isinstance(v, str):
-            raise ParameterError(f"{name}: expected names (strings), got {v!r} ({_type_word(v)})")
+            raise ParameterError(f"{name}: expected names (strings), got {show(v)} ({_type_word(v)})")
     return out
 
 

@@ -283,9 +283,9 @@ length_m = {ell}
 
 
 @pytest.mark.parametrize(("kind", "ell", "v", "fs", "need"), [
-    ("dip", 0.05, 100.0, 250.0, 4444.4),   # the issue's example: 0.45 samples
-    ("joint", 0.3, 100.0, 500.0, 740.7),
-    ("dip", 1.0, 200.0, 250.0, 444.4),
+    ("dip", 0.05, 100.0, 250.0, 3333.3),   # the issue's example: 0.45 samples
+    ("joint", 0.3, 100.0, 500.0, 555.6),
+    ("dip", 1.0, 200.0, 250.0, 333.3),
 ], ids=["dip-0.05m-250Hz", "joint-0.3m-500Hz", "dip-1m-200kmh"])
 def test_class2_an_event_between_samples_is_refused_with_the_rate_it_needs(tmp_path, kind, ell, v, fs, need):
     from ridecore.timedomain import route_inputs
@@ -296,7 +296,7 @@ def test_class2_an_event_between_samples_is_refused_with_the_rate_it_needs(tmp_p
     route = load_route(p)
     text = _refused(lambda: route_inputs(route, PAPER, fs_hz=fs, seed=1), r"^fs_hz: expected a sampling rate of at "
                                                                           r"least [0-9.]+ Hz to resolve event 1")
-    # the rate named is 8 samples over the event: 8 V / length
+    # the rate named is 6 samples over the event: 6 V / length
     assert float(re.search(r"at least ([0-9.]+) Hz", text).group(1)) == pytest.approx(need, rel=1e-3)
 
 
@@ -307,22 +307,22 @@ def test_class2_the_cli_names_the_option(tmp_path, capsys):
     p.write_text(DIP_ROUTE.format(v=100.0, kind="dip", ell=0.05))
     assert main(["simulate", "--route", str(p), "--fs", "250", "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("ride: error: --fs: expected a sampling rate of at least 4444 Hz")
+    assert len(err) == 1 and err[0].startswith("ride: error: --fs: expected a sampling rate of at least 3333 Hz")
     assert not (tmp_path / "out").exists()
 
 
 def test_class2_a_resolved_event_is_in_the_inputs(tmp_path):
     """At the rate named, the samples see the dip: its full 10 mm depth within the
-    3.9 % interpolation bound of 8 samples (track/_route.py EVENT_MIN_SAMPLES)."""
+    6.9 % interpolation bound of 6 samples (track/_route.py EVENT_MIN_SAMPLES)."""
     from ridecore.timedomain import route_inputs
     from ridecore.track import load_route
 
     p = tmp_path / "r.toml"
     p.write_text(DIP_ROUTE.format(v=100.0, kind="dip", ell=0.4).replace('track = "paper"', 'track = "none"'))
     route = load_route(p)
-    fs = 8 * (100 / 3.6) / 0.4
+    fs = 6 * (100 / 3.6) / 0.4
     u = route_inputs(route, PAPER, fs_hz=fs + 1.0, seed=1).u
-    assert -u.min() == pytest.approx(0.01, rel=0.04)
+    assert -u.min() == pytest.approx(0.01, rel=0.07)
 
 
 # ---------------------------------------------------------------------------

@@ -32,6 +32,7 @@ from .._validation import (
     check_names,
     check_positive,
     check_sample,
+    show,
 )
 from ._failure import ROW_ERRORS, Failure, failure_of
 
@@ -138,12 +139,12 @@ class RideFunction:
 
     def __post_init__(self) -> None:
         if not isinstance(self.base, Design):
-            raise ParameterError(f"base: expected a Design (ridecore.load_design), got {self.base!r} "
+            raise ParameterError(f"base: expected a Design (ridecore.load_design), got {show(self.base)} "
                                  f"({type(self.base).__name__})")
         object.__setattr__(self, "names", check_names(self.names, "names"))
         object.__setattr__(self, "outputs", check_names(self.outputs, "outputs"))
         if isinstance(self.speeds_kmh, str) or not isinstance(self.speeds_kmh, tuple | list | np.ndarray):
-            raise ParameterError(f"speeds_kmh: expected a sequence of speeds in km/h, got {self.speeds_kmh!r}")
+            raise ParameterError(f"speeds_kmh: expected a sequence of speeds in km/h, got {show(self.speeds_kmh)}")
         object.__setattr__(self, "speeds_kmh", tuple(float(check_positive(v, "speeds_kmh", "km/h"))
                                                      for v in self.speeds_kmh))
         if self.n_freq is not None:
@@ -151,9 +152,9 @@ class RideFunction:
 
             object.__setattr__(self, "n_freq", check_n_freq(self.n_freq))
         if not isinstance(self.hunting, HuntingSearch):
-            raise ParameterError(f"hunting: expected a HuntingSearch, got {self.hunting!r}")
+            raise ParameterError(f"hunting: expected a HuntingSearch, got {show(self.hunting)}")
         if self.track is not None and not isinstance(self.track, str):
-            raise ParameterError(f"track: expected a track spectrum name or None, got {self.track!r}")
+            raise ParameterError(f"track: expected a track spectrum name or None, got {show(self.track)}")
         for n in self.names:
             if n != SPEED:
                 check_name(n, self.base.parameters)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validation import ParameterError, RideCoreError, check_choice, check_int, check_sample
+from .._validation import ParameterError, RideCoreError, check_choice, check_int, check_sample, show
 from ._failure import FAILURE_KINDS
 from ._progress import Progress
 from ._store import EvaluationStore
@@ -158,7 +158,7 @@ def evaluate_batch(
     if not callable(fn) or isinstance(getattr(fn, "outputs", None), str) or not isinstance(
             getattr(fn, "outputs", None), tuple | list):
         raise ParameterError(f"fn: expected a model callable with outputs (a RideFunction or VectorFunction), "
-                             f"got {fn!r} ({type(fn).__name__})")
+                             f"got {show(fn)} ({type(fn).__name__})")
     check_choice(backend, "backend", BACKENDS)
     names = tuple(getattr(fn, "names", ()))
     outputs = tuple(fn.outputs)
@@ -167,7 +167,7 @@ def evaluate_batch(
     c = CHUNK_SIZE if chunk_size is None else check_int(chunk_size, "chunk_size", 1, what="rows per chunk")
     row_offset = check_int(row_offset, "row_offset", 0, what="rows")
     if store is not None and not isinstance(store, EvaluationStore):
-        raise ParameterError(f"store: expected an EvaluationStore or None, got {store!r}")
+        raise ParameterError(f"store: expected an EvaluationStore or None, got {show(store)}")
     N = X.shape[0]
     Y = np.full((N, len(outputs)), np.nan)
     errors: list[str | None] = [None] * N

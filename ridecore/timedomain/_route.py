@@ -244,7 +244,12 @@ def check_events_resolved(route: Route, fs: float, what: str = "fs_hz") -> None:
                 f"{what}: expected a sampling rate of at least {need:.4g} Hz to resolve event {e.index + 1} "
                 f"({e.name}, {e.kind} {e.length_m:g} m long at {s.speed_kmh:g} km/h: {EVENT_MIN_SAMPLES} samples "
                 f"over its {e.length_m / s.speed_m_s * 1e3:.3g} ms), got {fs:g} Hz "
-                f"({e.length_m / s.speed_m_s * fs:.2g} samples: they would step over it)")
+                f"({e.length_m / s.speed_m_s * fs:.2g} samples: too few to resolve it{_stepped(e, s, fs)})")
+
+
+def _stepped(e, s, fs: float) -> str:
+    """', the samples can step over it' where the event is shorter than two samples."""
+    return ", the samples can step over it" if e.length_m / s.speed_m_s * fs < 2.0 else ""
 
 
 def _check_route(route: Route, fs: float, b0: float, design_name: str) -> None:

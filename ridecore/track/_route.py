@@ -77,11 +77,12 @@ ROUTE_DIR = Path(__file__).resolve().parents[1] / "routes"
 SECTION_KINDS = ("tangent", "curve")
 EVENT_KINDS = ("dip", "joint", "switch")
 #: samples over an event's length that resolve it: the piecewise-linear input between
-#: 8 samples misses a cosine dip's depth by at most pi^2/256 = 3.9 % of it (the
-#: interpolation error h^2 |z''| / 8 with h = length / 8), a V joint's by 1/8 = 12.5 %
-#: at the worst phase; at fewer samples, a 0.05 m dip at 100 km/h and 250 Hz (0.45
-#: samples) vanishes between them (issue 27)
-EVENT_MIN_SAMPLES = 8
+#: 6 samples misses a cosine dip's depth by at most pi^2 / (4 * 6^2) = 6.9 % of it (the
+#: interpolation error h^2 |z''| / 8 with h = length / 6), a V joint's by 1/6 = 17 %
+#: at the worst phase; at fewer samples the error grows, and a 0.05 m dip at 100 km/h
+#: and 250 Hz (0.45 samples) vanishes between them (issue 27).  The shipped example's
+#: 1 m joint at 110 km/h has 6.5 samples at 200 Hz (tests/test_route.py)
+EVENT_MIN_SAMPLES = 6
 RAILS = ("both", "left", "right")
 SIDES = ("left", "right")
 #: the ``track`` value of a section with smooth rails (no random irregularity)
