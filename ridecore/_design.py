@@ -46,6 +46,7 @@ from ._validation import (
     check_domain,
     check_finite,
     check_keys,
+    check_mapping,
     check_name,
     check_positive,
     check_table,
@@ -87,7 +88,9 @@ OPTIONAL_SETTINGS = {
 
 #: running speeds the model honours: up to 600 km/h, above the wheel-rail speed
 #: record (574.8 km/h, TGV 2007); the linear model is not meant beyond it
-SPEED_KMH = Domain(0.0, 600.0, "up to 600 km/h, above the wheel-rail speed record of 574.8 km/h")
+SPEED_KMH = Domain(1.0, 600.0, "from 1 km/h, below which the creep forces' damping (creep coefficient / "
+                   "speed) outruns double precision, up to 600 km/h, above the wheel-rail speed record "
+                   "of 574.8 km/h")
 #: the comfort frequency range: within 0.1-400 Hz, where ISO 2631-1:1997 tabulates
 #: its frequency weightings (Table 3)
 FREQUENCY_HZ = Domain(0.1, 400.0, "ISO 2631-1:1997 Table 3 tabulates the weightings over 0.1-400 Hz")
@@ -262,6 +265,7 @@ class Design:
         breaking a relation between parameters, raises ParameterError naming the
         parameter, value, unit and the allowed domain with its reason.
         """
+        overrides = check_mapping(overrides, "overrides", "{parameter name: value in SI}")
         params = dict(self.parameters)
         for key, value in overrides.items():
             check_name(key, params)
@@ -301,9 +305,11 @@ class Design:
 
     def save(self, path: str | Path, *, overwrite: bool = False) -> Path:
         path = Path(path)
-        if path.exists() and not overwrite:
+        if (path.exists() or path.is_symlink()) and not overwrite:
             raise ParameterError(f"design file {path}: expected a new path, got an existing file")
-        path.write_text(self.to_toml())
+        from ._outputs import write_text  # never through a symbolic link planted at path
+
+        write_text(path, self.to_toml())
         return path
 
 
