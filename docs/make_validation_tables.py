@@ -37,10 +37,12 @@ def variant_table(d) -> str:
     """The variants table (VALIDATION.md §4): every assumption of the paper design
     switched one at a time."""
     lines = ["| variant | " + " | ".join(KEYS) + " | comfort |", "|---|" + "---|" * (len(KEYS) + 1)]
-    lines.append(row("paper design as shipped", ridecore.evaluate(d)))
+    lines.append(row("paper design on the paper's basis", ridecore.evaluate(d)))
     variants = [
         ("axis factors iso-comfort-seat (k_y = 1)", d, {"axis_factors": "iso-comfort-seat"}),
-        ("frequency range 0.5-80 Hz", d.with_settings(f_min_hz=0.5), {}),
+        ("frequency range 0.5-80 Hz, between band edges", d.with_settings(f_min_hz=0.5), {}),
+        ("the standard's basis (iso2631-1-comfort, shipped default)", d.with_settings(basis="iso2631-1-comfort"), {}),
+        ("ISO 2631-1 health basis (iso2631-1-health)", d.with_settings(basis="iso2631-1-health"), {}),
         ("lateral cross: swap Table 6 rows", d.with_settings(lateral_cross="swap"), {}),
         ("lateral cross: uncorrelated rails", d.with_settings(lateral_cross="uncorrelated"), {}),
         ("track elements: none (rigid track)", d.with_settings(track_elements="none"), {}),
@@ -83,7 +85,7 @@ def tables() -> list[str]:
     """The generated tables, in the doc's order, each as its lines joined by newlines
     (no trailing newline).  The runs' notes and warnings (clipped cross-PSD, a bump
     stop hit on FRA class 4) are silenced: the doc discusses them."""
-    d = ridecore.load_design("paper")
+    d = ridecore.load_design("paper").with_settings(basis="paper")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return [variant_table(d), sensitivity_table(d)]

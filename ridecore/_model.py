@@ -347,9 +347,18 @@ def _assemble(g: Mapping[str, float], track_elements: str, bending: str | None =
     for j, xb in enumerate(bogie_x, start=1):
         for side, s in SIDES.items():
             P = (xb, s * b34, z_bol)
-            for axis in ("z", "y", "x"):
+            for axis in ("z", "y"):
                 asm.add_spring(f"side_bearer_{axis}_b{j}_{side}", ("carbody", P), (f"bolster_{j}", P),
                                axis, par(f"k_34_{axis}"), par(f"c_34_{axis}"))
+            # longitudinal: neither the carbody nor the bolster has a longitudinal DoF, so a
+            # carbody point z_34 below its centre would move along x only through pitch and
+            # the element would add a pitch stiffness and damping of lever z_34 that a real
+            # coach, free to surge on its traction path, does not have (+4 % secondary pitch
+            # damping on intercity-flex).  The element acts at the carbody's centre height:
+            # it keeps its lever b_34 in yaw (the side bearers' resistance to bogie rotation)
+            # and has none in pitch (docs/MODEL.md, "Longitudinal side-bearer elements")
+            asm.add_spring(f"side_bearer_x_b{j}_{side}", ("carbody", (xb, s * b34, 0.0)), (f"bolster_{j}", P),
+                           "x", par("k_34_x"), par("c_34_x"))
             P = (xb, s * b45, z_bog)
             # paper: k_45 is "1/4 part" (4 springs per bogie), c_45 "1/2 part" (2 dampers)
             for axis in ("z", "y"):

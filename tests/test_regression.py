@@ -48,27 +48,27 @@ REL = 1e-6
 
 #: the paper design at 100 km/h, paper track: RideMetrics fields
 PAPER = {
-    "a_wz": 0.1492029647216882,
-    "a_wy": 0.2164809568893643,
-    "a_v": 0.3378090790452227,
-    "a_wz_bands": 0.14955526001244673,
-    "a_wy_bands": 0.21682690923791634,
-    "vsth_peak_hz": 9.7985867905385,
-    "vsth_peak": 2.6991870703649,
-    "vbth_peak_hz": 3.5353370388235645,
-    "vbth_peak": 2.4929613707510865,
+    "a_wz": 0.15015802773824627,
+    "a_wy": 0.21648095688936553,
+    "a_v": 0.33823199508308077,
+    "a_wz_bands": 0.1505125692384498,
+    "a_wy_bands": 0.2168269092379176,
+    "vsth_peak_hz": 9.798586790507,
+    "vsth_peak": 2.699187070367553,
+    "vbth_peak_hz": 3.5353370388359657,
+    "vbth_peak": 2.492961370747075,
     "vsth_rigid_peak_hz": 4.43194914839423,
     "vsth_rigid_peak": 2.237660518830753,
     "vbth_rigid_peak_hz": 4.401345151455359,
     "vbth_rigid_peak": 0.3817674775786885,
-    "rms_seat_z": 0.2670881944682459,
-    "rms_seat_y": 0.21727450666428796,
-    "sperling_z": 2.4095189846940275,
-    "sperling_y": 2.553170991937763,
-    "n_mv": 1.6372985365029464,  # EN 12299 Wb (was 1.6019 with the ISO 2631-4 Wb)
+    "rms_seat_z": 0.2690081721173572,
+    "rms_seat_y": 0.21727450666428919,
+    "sperling_z": 2.4136764879911223,
+    "sperling_y": 2.5531709919377668,
+    "n_mv": 1.638578141320485,  # EN 12299 Wb (was 1.6019 with the ISO 2631-4 Wb)
     "longest_exposure_h": 8.0,
 }
-PAPER_WORKING_SPACE = {"primary_z": 0.37371175554207353, "bolster_z": 0.05611170822512956}
+PAPER_WORKING_SPACE = {"primary_z": 0.37461475169141084, "bolster_z": 0.056293074322554475}
 PAPER_EXACT = {
     "comfort": "a little uncomfortable",
     "axis_factor_set": "paper",
@@ -89,13 +89,13 @@ PAPER_VSTH_LOCAL = (5.2311243196432935, 2.2907876391681383)
 #: lowest modes of ridecore.modes(build_model(paper)): (f_hz, zeta, dominant DoF).
 #: thigh.x and torso.x belong to the longitudinal human chain that no input reaches
 PAPER_MODES = [
-    (0.563204407257266, 0.07560796796900772, "carbody.y"),
-    (0.8778072873423226, 0.11415780573215156, "thigh.x"),
-    (0.8977252150760415, 0.0654368357412483, "carbody.yaw"),
-    (1.292611246625207, 0.2915205404760813, "torso.x"),
-    (1.3809947505771591, 0.2607691923192077, "carbody.z"),
-    (1.4715436548314467, 0.1646821465220587, "carbody.roll"),
-    (1.62701969419395, 0.31414929956263793, "carbody.pitch"),
+    (0.5632044072572117, 0.07560796796900587, "carbody.y"),
+    (0.8778072873423228, 0.11415780573215518, "thigh.x"),
+    (0.8977252150761081, 0.06543683574125853, "carbody.yaw"),
+    (1.292611246625189, 0.2915205404760899, "torso.x"),
+    (1.3809951423450726, 0.26076748883029627, "carbody.z"),
+    (1.4715436548314251, 0.16468214652205515, "carbody.roll"),
+    (1.6251959839508763, 0.3072822927639069, "carbody.pitch"),
 ]
 PAPER_HEAD_MODE_HZ = 5.116962479827862  # the lowest mode dominated by head.z
 
@@ -112,11 +112,11 @@ HUNTING_VARIANTS = {
 #: second case: the paper design on FRA class 4 track at 100 km/h (VALIDATION.md §4, §6:
 #: the primary stops are exceeded, 3 sigma / travel = 1.05, and evaluate warns)
 FRA4 = {
-    "a_wz": 0.5737254939130384,
-    "a_wy": 0.6328589002567575,
-    "a_v": 1.0555383944361176,
+    "a_wz": 0.5778684914868168,
+    "a_wy": 0.6328589002567611,
+    "a_v": 1.0577959884667154,
 }
-FRA4_WORKING_SPACE = {"primary_z": 1.0508265872886051, "bolster_z": 0.1642613755238857}
+FRA4_WORKING_SPACE = {"primary_z": 1.056418728250039, "bolster_z": 0.16533327985473437}
 FRA4_COMFORT = "uncomfortable"
 
 
@@ -160,14 +160,14 @@ def test_the_evaluation_is_of_the_paper_design_at_100_kmh(metrics):
     assert (metrics.design, metrics.speed_kmh, metrics.track) == ("paper", 100.0, "paper")
 
 
-#: the paper's basis reproduces the numbers the code gave before evaluation bases
-#: existed (commit 3d822b1), to round-off: the basis only names what the code did
-#: then (measured: 3e-15 on N_MV, the largest)
+#: the paper's basis reproduces the pins to round-off: it names what the code did before
+#: bases existed (at a51fbd8 it gave commit 3d822b1's pins to 3e-15; the pins moved since
+#: only with the side bearers' pitch lever, a physics change)
 REL_BASIS = 1e-12
 
 
 @pytest.mark.parametrize("name", sorted(PAPER))
-def test_the_paper_basis_is_the_code_before_bases(metrics, name):
+def test_the_paper_basis_is_pinned_to_round_off(metrics, name):
     assert metrics.basis_name == "paper"
     assert getattr(metrics, name) == pytest.approx(PAPER[name], rel=REL_BASIS)
 
@@ -175,9 +175,10 @@ def test_the_paper_basis_is_the_code_before_bases(metrics, name):
 #: the shipped default: the standard's comfort basis (ISO 2631-1:1997 8.2: 0.5-80 Hz with
 #: the band-limiting filters, k = 1), and EN 12299's N_MV by its percentiles
 STANDARD = {
-    "a_wz": 0.1505462983696368,
+    "a_wz": 0.15149992886484293,
     "a_wy": 0.27671550258232375,
-    "a_v": 0.3150169159302207,
+    "a_v": 0.3154737672381659,
+    "n_mv": 2.7060612482933126,  # EN 12299 6.7.2: the population P95s of the 5 s r.m.s.
 }
 
 
@@ -256,11 +257,11 @@ def test_fra4_metrics(fra4):
 #: the numbers as the docs print them: (where, what, format, text).  A failure here
 #: means the doc sentence no longer matches the code (or the pin above changed).
 DOC_QUOTES = [
-    ("VALIDATION §1", lambda m, **_: m.a_wz, "{:.3f}", "0.149"),
+    ("VALIDATION §1", lambda m, **_: m.a_wz, "{:.3f}", "0.150"),
     ("VALIDATION §1", lambda m, **_: m.a_wy, "{:.3f}", "0.216"),
     ("VALIDATION §1", lambda m, **_: m.a_v, "{:.3f}", "0.338"),
     ("VALIDATION §1, §3: 8.3 times lower than the paper's 1.24", lambda m, **_: 1.24 / m.a_wz, "{:.1f}", "8.3"),
-    ("VALIDATION §1, §3: ~69 times the input PSD", lambda m, **_: (1.24 / m.a_wz) ** 2, "{:.0f}", "69"),
+    ("VALIDATION §1, §3: ~69 times the input PSD", lambda m, **_: (1.24 / m.a_wz) ** 2, "{:.0f}", "68"),
     ("VALIDATION §1: band sum vs integral, 0.2 %", lambda m, **_: 100 * (m.a_wz_bands / m.a_wz - 1), "{:.1f}", "0.2"),
     ("VALIDATION §1", lambda m, **_: m.comfort, "{}", "a little uncomfortable"),
     ("VALIDATION §1, §5", lambda m, **_: m.vsth_peak_hz, "{:.1f}", "9.8"),
@@ -275,7 +276,7 @@ DOC_QUOTES = [
     ("VALIDATION §1", lambda m, **_: m.sperling_y, "{:.2f}", "2.55"),
     ("VALIDATION §1", lambda m, **_: m.working_space["primary_z"], "{:.2f}", "0.37"),
     ("VALIDATION §6: FRA class 4, 3 sigma / travel", lambda m, fra4, **_: fra4.working_space["primary_z"], "{:.2f}",
-     "1.05"),
+     "1.06"),
     ("OPTIMISATION: N_MV at the floor", lambda m, **_: m.n_mv, "{:.2f}", "1.64"),
     ("MODEL: carbody sway", lambda m, modes, **_: modes[0].f_hz, "{:.2f}", "0.56"),
     ("MODEL: carbody yaw", lambda m, modes, **_: modes[2].f_hz, "{:.2f}", "0.90"),

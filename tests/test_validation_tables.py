@@ -54,7 +54,7 @@ def test_render_is_the_tables_separated_by_a_blank_line(script, generated):
 def test_a_changed_cell_is_found_and_write_restores_the_doc(script, generated, doc):
     """The check is not vacuous: one changed digit, a dropped row or a missing table
     is reported, and replacing the tables gives the committed doc back."""
-    changed = doc.replace("| k_45_y | 103300 | 0.149, 0.056, 0.169 |", "| k_45_y | 103300 | 0.149, 0.057, 0.169 |")
+    changed = doc.replace("| k_45_y | 103300 | 0.150, 0.056, 0.170 |", "| k_45_y | 103300 | 0.150, 0.057, 0.170 |")
     assert changed != doc
     assert script.stale(changed, generated) == [generated[1].splitlines()[0]]
     assert script.replace(changed, generated) == doc
