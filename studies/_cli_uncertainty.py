@@ -186,7 +186,6 @@ def write_reports(r: UncertaintyResult, folder: Path, *, figures=True) -> list[P
     doc = r.to_dict()
     doc["output_dir"] = str(folder)
     doc["axis_factor_set"] = sc.design.settings.axis_factors  # the a_v it reports (--axis-factors)
-    doc["basis"] = sc.design.settings.evaluation_basis.to_dict()
     files = [write_json(folder / "uncertainty.json", doc, design=sc.design)]
     rows = []
     for o, s in r.stats.items():

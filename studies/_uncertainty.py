@@ -391,6 +391,7 @@ class UncertaintyResult:
             "hash": self.key, "conf_level": CONF_LEVEL,
             "percentile_ci": "order statistics, distribution-free (scipy.stats.quantile_test)",
             "statistics": {o: s.to_dict() for o, s in self.stats.items()},
+            "basis": self.scatter.design.settings.evaluation_basis.to_dict(),
             "comfort_exceedance": self.comfort,
             "working_space_exceeded": self.exceedance,
             "pce": None if self.pce is None else self.pce.to_dict(),

@@ -110,7 +110,7 @@ def test_a_closed_pipe_ends_quietly_and_os_errors_are_one_line(tmp_path):
     ride = os.path.join(os.path.dirname(_sys.executable), "ride")
     proc = subprocess.run(f"'{ride}' run paper --out '{tmp_path}' | head -1", shell=True, capture_output=True,
                           text=True, timeout=300, executable="/bin/bash")
-    assert proc.stdout.startswith("Why these numbers differ from the paper's")
+    assert proc.stdout.startswith("design paper:")
     assert proc.stderr == ""  # nothing raw, nothing at all
     blocker = tmp_path / "not-a-folder"
     blocker.write_text("")

@@ -51,7 +51,7 @@ def test_every_working_space_ratio_is_ride_runs(track, tmp_path, capsys):
         assert sim_json["working_space_3sigma"][stage] == want[stage], stage
     if track == "paper":
         # the paper design uses about a third of the primary travel (docs/VALIDATION.md)
-        assert run_ratios["primary_z"] == "0.374"
+        assert run_ratios["primary_z"] == "0.375"
         assert "3-sigma deflection" not in sim.err
         return
     # FRA class 4: the primary stops are exceeded; the warning's two lengths give the

@@ -211,7 +211,10 @@ def test_presets_load_with_their_constraints():
     assert set(seat.names) == {"k_23_z", "c_23_z", "k_13_z", "c_13_z", "k_23_y"}
     assert all(v.scale == "log" for v in seat.variables)
     assert [c.name for c in susp.constraints] == [
-        "working_space.primary_z", "working_space.bolster_z", "static_deflection", "hunting_speed"]
+        "working_space.primary_z", "working_space.bolster_z", "static_deflection", "hunting_speed",
+        "curving.carbody_lateral_m", "curving.flexibility", "curving.secondary_lateral_m",
+        "modes.carbody_in_band", "modes.min_carbody_zeta"]
+    assert susp.curving.cant_deficiency_m == 0.150 and susp.modes.min_zeta == 0.05
     assert susp.hunting.required_kmh == 170.0
 
 

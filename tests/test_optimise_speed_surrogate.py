@@ -9,8 +9,9 @@ import pytest
 import optimise
 from optimise._surrogate import _StepQP, fit_convex_quadratic
 
-#: ride optimise suspension --budget 150 --seed 0 before the change (docs/PERFORMANCE.md §7), m/s^2
-SUSPENSION_A_V = 0.157276
+#: ride optimise suspension --budget 150 --seed 0 (docs/OPTIMISATION.md: the standard's basis and
+#: the design checks' constraints since issue 23; 0.157276 on the paper's basis without them), m/s^2
+SUSPENSION_A_V = 0.187015
 
 
 def test_suspension_surrogate_reaches_the_same_optimum():

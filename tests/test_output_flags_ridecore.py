@@ -103,7 +103,7 @@ def test_run_paper_opens_with_the_plain_explanation(tmp_path, capsys):
     out = capsys.readouterr().out
     first = out.split("\n\n", 1)[0]
     assert first.startswith("Why these numbers differ from the paper's")
-    assert "0.149" in first and "1.24" in first and "docs/VALIDATION.md" in first
+    assert "0.15" in first and "1.24" in first and "docs/VALIDATION.md" in first
     # the raw coherence-clipping notes are not printed without --verbose ...
     assert "clipped to coherence" not in out
     assert main(["run", "paper", "--no-figures", "--verbose", "--out", str(tmp_path)]) == 0
