@@ -20,6 +20,7 @@ Public API (shapes and units in each docstring):
 
 from ._basis import BASES, DEFAULT_BASIS, EvaluationBasis, basis_named
 from ._checks import (
+    CARBODY_RIGID_DOFS,
     CHECK_OUTPUTS,
     CHECK_UNITS,
     DEFAULT_CANT_DEFICIENCY_M,
@@ -166,6 +167,7 @@ __all__ = [
     "DEFAULT_BASIS",
     "EvaluationBasis",
     "basis_named",
+    "CARBODY_RIGID_DOFS",
     "CHECK_OUTPUTS",
     "CHECK_UNITS",
     "DEFAULT_CANT_DEFICIENCY_M",
