@@ -176,12 +176,11 @@ def mean_comfort_nmv(a_wd_x, a_wd_y, a_wb_z):
     Notes
     -----
     The standard takes a_P95, the 95th percentile of 60 consecutive 5 s r.m.s.
-    values over 5 min; here the overall (spectral) r.m.s. stands in for it. For a
-    stationary Gaussian process the 5 s mean squares scatter as σ²χ²_ν/ν with
-    ν ≈ 2·B_e·T (B_e the effective bandwidth, T = 5 s; Bendat & Piersol, Random
-    Data, ch. 8), so a_P95 ≈ σ·(χ²_ν,0.95/ν)^½ > σ: 1.25 σ for B_e = 2 Hz, 1.16 σ
-    for 5 Hz, 1.12 σ for 10 Hz. N_MV from the overall r.m.s. is therefore biased
-    LOW by roughly 10-25 % (more for narrow-band or non-stationary records).
+    values over 5 min: pass those (the time domain's period percentiles, or the
+    frequency domain's exact law, ridecore.iso2631.block_rms_percentiles).  Given
+    the overall r.m.s. instead (the paper basis's approximation) N_MV is biased LOW:
+    37-40 % on the paper coach, whose lateral floor content is narrow-band (the
+    sway), where P95/r.m.s. is 1.5 (docs/STANDARDS.md 3.1).
     """
     parts = []
     for name, value in (("a_wd_x", a_wd_x), ("a_wd_y", a_wd_y), ("a_wb_z", a_wb_z)):
