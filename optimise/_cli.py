@@ -309,6 +309,7 @@ def _summary(result: OptimisationResult, problem: Problem, check, design_file, o
         "optimum": optimum,
         "constraints": [dict(c.__dict__) for c in result.constraints],
         "axis_factor_set": problem.base.settings.axis_factors,
+        "basis": problem.base.settings.evaluation_basis.to_dict(),
         "axis_factors": dict(AXIS_FACTORS[problem.base.settings.axis_factors]),
         "labels": labels(result, problem),
         "evaluations": result.evaluations,

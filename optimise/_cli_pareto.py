@@ -17,6 +17,7 @@ from ridecore import (
     add_axis_factors_argument,
     add_figure_arguments,
     check_axis_factors,
+    design_checks,
     figure_options,
     json_text,
     new_run_dir,
@@ -133,11 +134,18 @@ def run(args) -> int:
             f"pareto {problem.name}: expected feasible designs within {result.evaluations} evaluations, "
             f"got none; raise --budget or relax the constraints (history in {out})")
     (out / "designs").mkdir()
-    files = [str(d.save(out / "designs" / f"front-{i:03d}.toml"))
-             for i, d in enumerate(front_designs(problem, result))]
+    front = front_designs(problem, result)
+    files = [str(d.save(out / "designs" / f"front-{i:03d}.toml")) for i, d in enumerate(front)]
     fs = problem.base.settings.axis_factors
+    # every front design checked where the metric does not look (ridecore.design_checks)
+    flags = [list(design_checks(d, cant_deficiency_m=problem.cant_deficiency_m,
+                                limits=problem.check_limits()).flags) for d in front]
     summary = {**result.to_dict(), "axis_factor_set": fs, "axis_factors": dict(AXIS_FACTORS[fs]),
+               "basis": problem.base.settings.evaluation_basis.to_dict(), "check_flags": flags,
                "design_files": files, "output_dir": str(out)}
+    for i, fl in enumerate(flags):
+        for f in fl:
+            print(f"ride: warning: front point {i}: {f}", file=sys.stderr)
     write_json(out / "front.json", summary, design=problem.base)
     if figs is not None:
         front_figure(out / "front.png", result, figs)

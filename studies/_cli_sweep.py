@@ -129,6 +129,7 @@ def run(args) -> int:
 
     out = new_run_dir(args.out, "sweep", f"{design.name}-{args.parameter}", design=design)
     doc = result.to_dict()
+    doc["basis"] = design.settings.evaluation_basis.to_dict()
     doc["labels"] = labels(result)
     doc["output_dir"] = str(out)
     write_json(out / "sweep.json", doc, design=design)

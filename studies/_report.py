@@ -117,6 +117,7 @@ def write_reports(result: StudyResult, folder: Path, *, figures: bool | FigureOp
     doc = result.to_dict()
     doc["labels"] = labels(result)
     doc["axis_factor_set"] = axis_factor_set or st.design.settings.axis_factors
+    doc["basis"] = st.design.settings.evaluation_basis.to_dict()
     doc["output_dir"] = str(folder)
     files.append(write_json(folder / "indices.json", doc, design=st.design))
     rows = []

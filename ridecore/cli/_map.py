@@ -97,7 +97,9 @@ def run(args) -> int:
     doc["output_dir"] = str(out)
     write_json(out / "map.json", doc, design=design)
     if figs is not None:
-        _figure(out / f"map.{figs.format}", pm, named, design.name, figs)
+        speed = design.settings.speed_kmh if args.speed is None else args.speed
+        _figure(out / f"map.{figs.format}", pm, named, f"{design.name}, {speed:g} km/h, track "
+                f"{args.track or design.settings.track}, basis {pm.basis['name']}", figs)
     if args.json:
         sys.stdout.write(json_text(doc))
         return 0

@@ -149,7 +149,7 @@ def run(args) -> int:
             np.abs(analysis.vsth), np.abs(analysis.vbth)),
     )
     if figs is not None:
-        title = f"{design.name}, {speed:g} km/h, track {m.track}"
+        title = f"{design.name}, {speed:g} km/h, track {m.track}, basis {m.basis_name}"
         seat_psd_figure(out / "seat_psd.png", f, sp.psd_acc("seat_z"), sp.psd_acc("seat_y"),
                         m.f_min_hz, m.f_max_hz, title, figs)
         band_figure(out / "weighted_bands.png", b, analysis.weighted_z, analysis.weighted_y,
