@@ -27,6 +27,7 @@ import numpy as np
 from .. import iso2631
 from .._design import load_design
 from .._evaluate import WorkingSpaceWarning, analyse
+from .._figures import apply_basis_arguments
 from .._outputs import json_text, new_run_dir, write_csv, write_json
 from .._validation import ParameterError, RideCoreError
 from ..track import NO_IRREGULARITY, load_route, spectrum_from_trc
@@ -117,11 +118,12 @@ def run_route(args, figs) -> int:
     for opt, v in (("--speed", args.speed), ("--track", args.track)):
         if v is not None:
             raise ParameterError(f"{opt}: expected no {opt} with --route (each section sets it), got {v}")
-    design = load_design(args.design)
+    design = apply_basis_arguments(load_design(args.design), args)
     route = load_route(args.route)
     iso4 = args.standard == "iso2631-4"
-    res = route_sections(design, route, axis_factors=args.axis_factors, iso2631_4=iso4)
+    res = route_sections(design, route, iso2631_4=iso4)
     doc = {"design": design.name, "route": str(route.path or args.route), **res,
+           "basis": design.settings.evaluation_basis.to_dict(),
            "notes": ["frequency domain: the random part of each section only (its spectrum or the power-law "
                      "fit of its TRC record, at its line speed); curving, transitions and events: ride "
                      "simulate --route",
@@ -140,7 +142,8 @@ def run_route(args, figs) -> int:
         sys.stdout.write(json_text(doc, "ride run --route"))
         return 0
     print(f"{design.name} along {doc['route']}: {route.length_m / 1000:.2f} km, {len(rows)} sections, "
-          f"random part in the frequency domain (axis factors {res['axis_factors']})")
+          f"random part in the frequency domain (basis {design.settings.evaluation_basis.name}, axis factors "
+          f"{res['axis_factors']})")
     head = (f"  {'section':16s} {'from m':>7s} {'to m':>7s} {'km/h':>5s} {'a_wz':>6s} {'a_wy':>6s} "
             f"{'a_v':>6s} {'N_MV':>5s} {'Wz_z':>5s} {'Wz_y':>5s}  comfort")
     print(head)
@@ -154,7 +157,8 @@ def run_route(args, figs) -> int:
     for r in rows:
         print(line(r["name"], r["start_m"], r["end_m"], f"{r['speed_kmh']:.0f}", r))
     print(line("route (time-wt.)", 0.0, route.length_m, "", res["route_values"]))
-    print("  (a_wz Wk, a_wy Wd at the seat, m/s^2; N_MV EN 12299 and Sperling Wz at the floor)")
+    print("  (a_wz Wk, a_wy Wd at the seat, m/s^2, on the basis above; N_MV EN 12299 and Sperling Wz at the floor;"
+          " the route's N_MV: the sections' time-weighted mean square)")
     if iso4:
         print("ISO 2631-4 a_v (Wb vertical, Wd horizontal, k = 1), m/s^2:")
         for r in rows + [dict(res["route_values"], name="route (time-weighted)")]:
