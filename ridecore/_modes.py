@@ -22,7 +22,7 @@ import numpy as np
 from ._frf import check_conditioning, stability_margin, state_matrix
 from ._validation import ParameterError, show
 
-__all__ = ["Mode", "OverdampedRoot", "ModalAnalysis", "modal_analysis", "modes", "hunting_speed",
+__all__ = ["Mode", "OverdampedRoot", "ModalAnalysis", "modal_analysis", "mode_shapes", "modes", "hunting_speed",
            "hunting_speeds", "HuntingResult", "HuntingSpeeds", "dof_label"]
 
 _COORD_WORDS = {
@@ -129,6 +129,20 @@ def modal_analysis(model, *, min_hz: float = 1e-6) -> ModalAnalysis:
     over-damped roots.  Eigenvalues with |lam|/2pi below min_hz (free
     coordinates such as the head's longitudinal DoF) are skipped.
     """
+    return _modal(model, min_hz)[0]
+
+
+def mode_shapes(model, *, min_hz: float = 1e-6) -> tuple[ModalAnalysis, tuple[np.ndarray, ...]]:
+    """(the modal analysis, the complex displacement eigenvector (n_dof,) of each of its
+    oscillatory modes, in the order of ``modes``), m and rad per unit of the largest
+    kinetic-energy component: each vector is scaled so that its component of largest
+    mass-weighted magnitude is real and 1 (so a rigid-body translation mode reads in m
+    per m of its dominant DoF)."""
+    return _modal(model, min_hz)
+
+
+def _modal(model, min_hz: float):
+    """modal_analysis and the normalised eigenvectors of its oscillatory modes."""
     if not all(hasattr(model, a) for a in ("M", "C", "K", "n_dof")):
         raise ParameterError(f"model: expected a Model (ridecore.build_model(design)), got {show(model)} "
                              f"({type(model).__name__})")
@@ -141,10 +155,11 @@ def modal_analysis(model, *, min_hz: float = 1e-6) -> ModalAnalysis:
     e = np.abs(V) ** 2 * np.diag(model.M)[:, None]
     dom = np.argmax(e, axis=0)
     share = e[dom, np.arange(lam.size)] / e.sum(axis=0)
-    osc, over = [], []
+    osc, over, osc_cols = [], [], []
     for k in range(lam.size):
         lk, dof = lam[k], model.dofs[int(dom[k])]
         if lk.imag > 0:
+            osc_cols.append(k)
             osc.append(Mode(f_hz=float(abs(lk) / (2 * np.pi)),
                             f_damped_hz=float(lk.imag / (2 * np.pi)),
                             zeta=float(-lk.real / abs(lk)), dof=dof, label=dof_label(dof),
@@ -152,10 +167,18 @@ def modal_analysis(model, *, min_hz: float = 1e-6) -> ModalAnalysis:
         else:
             over.append(OverdampedRoot(rate_1_s=float(lk.real), time_constant_s=float(1.0 / abs(lk.real)),
                                        dof=dof, label=dof_label(dof), share=float(share[k])))
-    osc.sort(key=lambda m: m.f_hz)
+    order = sorted(range(len(osc)), key=lambda i: osc[i].f_hz)
+    vec = []
+    for i in order:
+        v = V[:, osc_cols[i]]
+        j = int(dom[osc_cols[i]])
+        vec.append(v / v[j])  # the dominant component real and 1
+    osc = [osc[i] for i in order]
     over.sort(key=lambda r: -r.time_constant_s)
     crit = tuple(m for m in osc if m.zeta >= CRITICAL_ZETA)
-    return ModalAnalysis(tuple(m for m in osc if m.zeta < CRITICAL_ZETA), tuple(over), crit)
+    keep_modes = [k for k, m in enumerate(osc) if m.zeta < CRITICAL_ZETA]
+    return (ModalAnalysis(tuple(osc[k] for k in keep_modes), tuple(over), crit),
+            tuple(vec[k] for k in keep_modes))
 
 
 def modes(model, *, min_hz: float = 1e-6) -> list[Mode]:

@@ -30,6 +30,7 @@ OWN_MODULES = (
     "ridecore.cli._list",
     "ridecore.cli._frf",
     "ridecore.cli._map",
+    "ridecore.cli._modes",
 )
 #: the entry-point group through which other packages add subcommands
 ENTRY_POINT_GROUP = "ridecore.commands"
