@@ -180,8 +180,8 @@ _WORST_X_COLUMN = Column("worst_x_m", "x worst", "m", None, description=_LABELS[
 
 #: metrics of the grouped bar chart
 CHART_KEYS = (
-    "a_wz", "a_wy", "a_v", "sperling_z", "sperling_y", "n_mv", "vsth_peak", "bounce_hz",
-    "hunting_speed_kmh", _ws_key(WORKING_SPACE_STAGES["primary_z"]),
+    "a_wz", "a_wy", "a_v", "sperling_z", "sperling_y", "n_mv", "vsth_peak", "vbth_peak", "bounce_hz",
+    "pitch_hz", "roll_hz", "hunting_speed_kmh", *(_ws_key(st) for st in WORKING_SPACE_STAGES.values()),
 )
 
 #: relative tolerance for "equal to the best value" (ties are all marked); far
@@ -920,38 +920,43 @@ def compare_designs(
 # ---------------------------------------------------------------------------
 
 
-def bar_chart(table: CompareTable, path: str | Path, options=None) -> Path:
-    """Grouped bar chart of the main metrics (:data:`CHART_KEYS`), each relative to
-    the first evaluable design (= 100 %), since the metrics have different units
-    (each named with its unit under its bars).  A matplotlib Figure on its own Agg
-    canvas (ridecore._figures): no pyplot, the user's backend is left alone;
-    options: a FigureOptions (format, dpi; default PNG at 110 dpi)."""
+def bar_chart(table: CompareTable, path: str | Path | None, options=None):
+    """Diverging horizontal bars of each design's change against the first evaluable one,
+    (v - v_0) / |v_0| in %, centred on zero, one group per metric of :data:`CHART_KEYS`
+    (the absolute values, with their units, are the table's): a change of a few per cent
+    shows, and which way it goes.  A metric's bar is left out where either value is
+    missing.  A matplotlib Figure on its own Agg canvas (ridecore._figures): no pyplot,
+    the user's backend is left alone; options: a FigureOptions (format, dpi; default PNG
+    at 110 dpi); path None: the figure only.  Returns the path, or the Figure."""
     from ._figures import new_figure, save_figure
 
     ref = next((r for r in table.rows if r.ok), table.rows[0])
+    others = [r for r in table.rows if r is not ref]
     keys = list(CHART_KEYS)
     cols = {c.key: c for c in COLUMNS}
-    labels = [f"{cols[k].header} ({cols[k].unit})" if cols[k].unit else cols[k].header for k in keys]
-    n = len(table.rows)
-    width = 0.8 / max(n, 1)
-    x = np.arange(len(keys))
-    fig = new_figure((max(8.0, 1.0 * len(keys) + 0.3 * n), 4.8))
+    n = max(len(others), 1)
+    height = 0.8 / n
+    y = np.arange(len(keys))[::-1]
+    fig = new_figure((8.5, 0.42 * len(keys) + 1.6))
     ax = fig.subplots()
-    for i, r in enumerate(table.rows):
+    for i, r in enumerate(others):
         rel = []
         for k in keys:
             v = _rank_value(r.value(k), k, table.hunting_v_max_kmh)
             v0 = _rank_value(ref.value(k), k, table.hunting_v_max_kmh)
             ok = math.isfinite(v) and math.isfinite(v0) and v0 != 0
-            rel.append(100.0 * v / v0 if ok else math.nan)
+            rel.append(100.0 * (v - v0) / abs(v0) if ok else math.nan)
         label = r.design if r.ok else f"{r.design} (ride metrics not evaluated)"
-        ax.bar(x + (i - (n - 1) / 2) * width, rel, width, label=label)
-    ax.axhline(100.0, color="k", lw=0.8)
-    ax.set_xticks(x, labels, rotation=30, ha="right")
-    ax.set_xlabel("metric (its unit); bar height relative to the reference")
-    ax.set_ylabel(f"value relative to {ref.design} (%)")
+        ax.barh(y + (i - (n - 1) / 2) * height, rel, height, label=label)
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_yticks(y, [cols[k].header for k in keys])
+    ax.set_xlabel(f"change against {ref.design} (%)")
     where = "" if table.position is None else f", seat and floor {_position_words(table.position)}"
-    ax.set_title(f"ride compare, {table.speed_kmh:g} km/h, track {table.settings.track}{where}", fontsize=9)
-    ax.grid(True, axis="y", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.set_title(f"ride compare, {table.speed_kmh:g} km/h, track {table.settings.track}, basis "
+                 f"{table.settings.evaluation_basis.name}{where}", fontsize=9)
+    ax.grid(True, axis="x", alpha=0.3)
+    if others:
+        ax.legend(fontsize=8, loc="best")
+    if path is None:
+        return fig
     return save_figure(fig, path, options)

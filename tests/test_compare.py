@@ -293,3 +293,26 @@ def test_compare_refuses_an_unknown_position_in_one_line(capsys):
     assert rc == 2
     assert "--position: expected one of 'centre', 'bogie_1', 'bogie_2', 'worst', got 'bogie_3'" in err
     assert err.count("\n") == 1
+
+
+def test_the_chart_shows_each_change_as_a_bar_centred_on_zero(table):
+    """compare.png (issue 26): one horizontal bar per metric and design against the
+    reference, its length the change in % (the table's change_pct), centred on zero; the
+    reference itself draws none; the pitch, roll, secondary travel and VBTH are there."""
+    from ridecore._compare import CHART_KEYS, bar_chart
+
+    fig = bar_chart(table, None)
+    ax = fig.axes[0]
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    assert {"pitch", "roll", "VBTH", "ws secondary"} <= set(labels)
+    bars = [p for p in ax.patches]
+    assert len(bars) == 2 * len(CHART_KEYS)  # two designs beside the reference
+    soft = bars[len(CHART_KEYS):]  # the second container: the softer primary, in key order
+    for key, bar in zip(CHART_KEYS, soft):
+        want = table.rows[2].change_pct.get(key)
+        if want is None:
+            assert not np.isfinite(bar.get_width())
+        else:
+            assert bar.get_width() == pytest.approx(want, rel=1e-9, abs=1e-12), key
+            assert bar.get_x() == 0.0  # every bar starts at zero: a diverging chart
+    assert "(%)" in ax.get_xlabel() and "basis" in ax.get_title()
