@@ -769,42 +769,64 @@ def front_designs(problem: Problem, result: ParetoResult) -> list:
     return out
 
 
-def front_figure(path: Path, result: ParetoResult, options=None) -> Path:
-    """The front (blue), every feasible design evaluated (grey), the knee (star) and the
-    baseline (black cross): one scatter for two objectives, the three pairs for three.
-    Axes: ridecore's output label and unit where the objective is a ride output as
-    reported (a_v, working space, N_MV), else the objective's own (the hunting margin).
-    Drawn by ``ridecore.new_figure``, written by ``ridecore.save_figure`` (format and dpi
-    of the FigureOptions ``options``; default PNG); returns the path written."""
-    import textwrap
+#: the axes span the front plus this share of its span on each side
+FRONT_MARGIN = 0.15
 
-    from ridecore import new_figure, output_axis_label, output_labels, save_figure
 
-    def axis(o: ParetoObjective, width: int) -> str:
-        own = o.column in output_labels() and o.offset == 0.0 and o.name != "a_v_max"
-        return textwrap.fill(output_axis_label(o.column) if own else o.axis_label, width,
-                             break_on_hyphens=False)
+def _fitted(lo: float, hi: float) -> tuple[float, float]:
+    """Axis limits around [lo, hi] with FRONT_MARGIN on each side (a span of zero: +-5 %)."""
+    span = hi - lo if hi > lo else max(abs(hi), 1e-12) * 0.1
+    return lo - FRONT_MARGIN * span, hi + FRONT_MARGIN * span
+
+
+def front_figure(path: Path | None, result: ParetoResult, options=None):
+    """The front (blue points, on top), the other feasible designs (grey), the knee (an
+    open ring around its point, labelled beside it) and the baseline (a black cross, or,
+    where it lies outside the front's axes, an arrow at the edge pointing towards it with
+    its values): one scatter for two objectives, the three pairs for three.  The axes fit
+    the front (its span plus FRONT_MARGIN), so a 5-point front fills its panel; short axis
+    labels: the objective's name and unit.  Drawn by ``ridecore.new_figure``, written by
+    ``ridecore.save_figure`` (format and dpi of the FigureOptions ``options``; default
+    PNG); path None: returns the Figure, else the path written."""
+    from ridecore import new_figure, save_figure
+
+    def axis(o: ParetoObjective) -> str:
+        return f"{o.name} ({o.unit})" if o.unit not in ("", "1") else f"{o.name} (1)"
 
     k = len(result.objectives)
     pairs = [(0, 1)] if k == 2 else [(0, 1), (0, 2), (1, 2)]
-    fig = new_figure((6.5 * len(pairs) ** 0.8, 4.5))
+    fig = new_figure((5.6 * len(pairs) ** 0.85, 4.4))
     axes = np.atleast_1d(fig.subplots(1, len(pairs)))
     for ax, (a, b) in zip(axes, pairs):
         C, F = result.cloud, result.F
-        ax.plot(C[:, a], C[:, b], ".", color="0.75", ms=3, label="feasible design")
-        ax.plot(F[:, a], F[:, b], "o", color="tab:blue", ms=4, label="front (non-dominated)")
+        ax.plot(C[:, a], C[:, b], ".", color="0.75", ms=3, label="feasible design", zorder=1)
+        ax.plot(F[:, a], F[:, b], "o", color="tab:blue", ms=5, label="front (non-dominated)", zorder=3)
+        if F.shape[0]:
+            ax.set_xlim(*_fitted(float(F[:, a].min()), float(F[:, a].max())))
+            ax.set_ylim(*_fitted(float(F[:, b].min()), float(F[:, b].max())))
         if result.knee is not None:
-            ax.plot(F[result.knee, a], F[result.knee, b], "*", color="tab:orange", ms=14,
-                    label="knee point")
+            xk, yk = F[result.knee, a], F[result.knee, b]
+            ax.plot(xk, yk, "o", ms=13, mfc="none", mec="tab:orange", mew=1.8, label="knee point", zorder=4)
+            ax.annotate("knee", (xk, yk), xytext=(9, 9), textcoords="offset points", fontsize=8,
+                        color="tab:orange")
         fb = result.baseline_objectives
         if np.isfinite(fb[a]) and np.isfinite(fb[b]):
             state = "dominated" if result.baseline_dominated else "not dominated"
-            ax.plot(fb[a], fb[b], "x", color="k", ms=10, mew=2, label=f"baseline ({state})")
-        # at 9 pt ~60 characters fit a panel's 5 in width, ~45 its 3.5 in height
-        ax.set_xlabel(axis(result.objectives[a], 60), fontsize=9)
-        ax.set_ylabel(axis(result.objectives[b], 45), fontsize=9)
+            (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+            if x0 <= fb[a] <= x1 and y0 <= fb[b] <= y1:
+                ax.plot(fb[a], fb[b], "x", color="k", ms=10, mew=2, label=f"baseline ({state})", zorder=5)
+            else:  # outside the front's axes: an arrow from the panel towards it
+                ex, ey = min(max(fb[a], x0), x1), min(max(fb[b], y0), y1)
+                cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+                ax.annotate(f"baseline ({state}): {fb[a]:.4g}, {fb[b]:.4g}", xy=(ex, ey),
+                            xytext=(cx + 0.55 * (ex - cx), cy + 0.55 * (ey - cy)), fontsize=8, ha="center",
+                            arrowprops={"arrowstyle": "->", "color": "k"}, zorder=5)
+        ax.set_xlabel(axis(result.objectives[a]), fontsize=9)
+        ax.set_ylabel(axis(result.objectives[b]), fontsize=9)
         ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=8, loc="best")
     fig.suptitle(f"ride pareto {result.problem}: {result.method}, seed {result.seed}, "
-                 f"{result.size} front points of {result.evaluations} designs")
+                 f"{result.size} front points of {result.evaluations} designs", fontsize=9)
+    if path is None:
+        return fig
     return save_figure(fig, path, options)

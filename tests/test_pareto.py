@@ -243,3 +243,35 @@ def test_bad_arguments_give_one_line_and_leave_no_run_folder(tmp_path, capsys, a
     err = capsys.readouterr().err.strip()
     assert rc == 2 and err.startswith("ride: error:") and "\n" not in err and expect in err
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
+
+
+def test_the_front_figure_fits_the_front_and_hides_none_of_its_points():
+    """front.png (issue 26): every front point inside the axes, which span at most the
+    front's own span plus 2 x 15 % (FRONT_MARGIN) on each axis; no marker is drawn over a
+    front point (the knee is an open ring, the baseline outside the front an arrow); the
+    axis labels carry units; no two text boxes of the figure overlap."""
+    from optimise._pareto import FRONT_MARGIN, front_figure
+
+    r = pareto(_quad(), ("f1", "f2"), method="epsilon", budget=250, seed=0)
+    fig = front_figure(None, r)
+    ax = fig.axes[0]
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    F = r.F
+    assert np.all((F[:, 0] >= x0) & (F[:, 0] <= x1) & (F[:, 1] >= y0) & (F[:, 1] <= y1))
+    for lo, hi, col in ((x0, x1, F[:, 0]), (y0, y1, F[:, 1])):
+        assert hi - lo <= (1 + 2 * FRONT_MARGIN) * np.ptp(col) * (1 + 1e-9)
+    for ln in ax.get_lines():  # every marker above the front's points is hollow
+        if ln.get_zorder() > 3:
+            assert ln.get_markerfacecolor() == "none" or ln.get_marker() == "x"
+    assert "(1)" in ax.get_xlabel() and "(1)" in ax.get_ylabel()
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    from matplotlib.text import Text
+
+    texts = {id(t): t for t in fig.findobj(Text) if t.get_text() and t.get_visible()}
+    boxes = [b for b in (t.get_window_extent(renderer) for t in texts.values()) if b.width > 0]
+    for i in range(len(boxes)):
+        for j in range(i + 1, len(boxes)):
+            a, b = boxes[i], boxes[j]
+            inter = max(0.0, min(a.x1, b.x1) - max(a.x0, b.x0)) * max(0.0, min(a.y1, b.y1) - max(a.y0, b.y0))
+            assert inter < 0.2 * min(a.width * a.height, b.width * b.height) + 1.0, (i, j)
