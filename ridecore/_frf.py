@@ -31,9 +31,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import get_lapack_funcs
-from scipy.sparse.csgraph import connected_components
 
+from ._lazy import connected_components, get_lapack_funcs
 from ._validation import ParameterError, RideCoreError, UnstableSystemError, check_name
 
 __all__ = [

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
-from scipy import signal
 
+from .._lazy import signal
 from .._validation import ParameterError, as_float_array, check_choice, check_positive
 from ._indices import mean_comfort_nmv
 from ._running import _record, running_rms

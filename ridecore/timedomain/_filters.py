@@ -35,8 +35,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
+from .._lazy import signal
 from .._validation import ParameterError, check_choice, check_positive
 from ..iso2631 import WEIGHTINGS
 from ..iso2631._weighting import _Q_BUTTER, _TABLE  # the single source of the ISO table

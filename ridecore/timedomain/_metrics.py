@@ -35,12 +35,12 @@ import warnings
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
-from scipy import signal
 
 from .. import iso2631
 from .._design import Design, load_design
 from .._evaluate import TRANSMISSIBILITY_RANGE_HZ, RideMetrics, WorkingSpaceWarning, evaluate
 from .._frf import frf
+from .._lazy import signal
 from .._model import build_model
 from .._validation import ParameterError, check_positive
 from ..track import input_spectral_matrix, wheelset_lags

@@ -73,9 +73,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from .._frf import coupling_blocks
+from .._lazy import signal
 from .._model import build_model
 from .._stages import GRAVITY
 from .._validation import ParameterError, as_rng, check_choice, check_positive

@@ -50,10 +50,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
-from scipy import signal
 
 from .._frf import check_conditioning, check_stability, coupling_blocks, state_matrix
+from .._lazy import scipy, signal
 from .._stages import WORKING_SPACE_STAGES
 from .._validation import ParameterError, check_choice, check_name
 from ._realisation import TrackRealisation

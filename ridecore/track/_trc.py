@@ -26,8 +26,8 @@ from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
-from scipy import signal
 
+from .._lazy import signal
 from .._validation import (
     ParameterError,
     SpectrumError,
