@@ -13,139 +13,87 @@ Public API (shapes and units in each docstring):
 - suspension stages and static load paths: :data:`STAGES`; parameter domains:
   :func:`parameter_domains`; run folders and strict JSON: :func:`new_run_dir`,
   :func:`write_json`, :func:`json_text`, :func:`run_metadata`
+
+The names are imported on first use (PEP 562 ``__getattr__``), so that ``import ridecore.cli``
+(``ride --version``, ``ride --help``, ``ride list``) does not import the whole model, its
+engine and scipy (issue 25: start-up).  ``from ridecore import evaluate`` and
+``ridecore.evaluate`` work as before; tests/test_startup.py checks every name in
+``__all__`` resolves to the object its module defines.
 """
 
-from ._compare import CompareRow, CompareTable, compare_designs
-from ._components import (
-    NONNEGATIVE_KINDS,
-    POSITIVE_KINDS,
-    CarbodyBending,
-    CarbodyBendingEI,
-    Domain,
-    check_batch,
-    parameter_axis_label,
-    parameter_domains,
-    parameter_kinds,
-    parameter_labels,
-    parameter_symbols,
-    parameter_title,
-    parameter_units,
-)
-from ._design import (
-    SPEED_KMH,
-    Design,
-    EvaluationSettings,
-    Parameter,
-    design_names,
-    load_design,
-    resolve_toml,
-    shipped_names,
-)
-from ._evaluate import (
-    OutputLabel,
-    RideAnalysis,
-    RideMetrics,
-    RideSpectra,
-    WorkingSpaceWarning,
-    analyse,
-    evaluate,
-    evaluate_rows,
-    output_axis_label,
-    output_labels,
-    output_title,
-    ride_spectra,
-)
-from ._figures import (
-    DPI_RANGE,
-    FIGURE_FORMATS,
-    FigureOptions,
-    add_axis_factors_argument,
-    add_figure_arguments,
-    check_axis_factors,
-    figure_options,
-    new_figure,
-    save_figure,
-)
-from ._frf import FrfResult, IllConditionedError, frf
-from ._model import (
-    BENDING_GEOMETRY,
-    GEOMETRY_PARAMETERS,
-    SEAT_POSITION,
-    Model,
-    bending_frequency_hz,
-    bending_stiffness,
-    build_human_model,
-    build_model,
-    unbatched_parameters,
-)
-from ._modes import (
-    HuntingResult,
-    HuntingSpeeds,
-    ModalAnalysis,
-    Mode,
-    OverdampedRoot,
-    hunting_speed,
-    hunting_speeds,
-    modal_analysis,
-    modes,
-)
-from ._outputs import (
-    DEFAULT_OUT,
-    METADATA_FILE,
-    METADATA_KEY,
-    TABLE_WIDTH,
-    design_hash,
-    json_text,
-    new_run_dir,
-    recording_command,
-    run_metadata,
-    wrap_text,
-    write_bytes,
-    write_csv,
-    write_json,
-    write_text,
-)
-from ._passengers import MAX_COUPLED_PASSENGERS, coupled_memory_bytes, coupled_model, coupled_position_metrics
-from ._positions import (
-    EN12299_POSITIONS,
-    POSITION_METRICS,
-    Position,
-    PositionMetrics,
-    en12299_positions,
-    map_positions,
-    position_metrics,
-    worst_positions,
-)
-from ._scatter import (
-    PASSENGER,
-    TRACK,
-    U_CLIP,
-    Marginal,
-    Scatter,
-    check_sample_size,
-    load_scatter,
-    scatter_from_dict,
-    scatter_names,
-)
-from ._stages import GRAVITY, HUMAN_MASSES, STAGES, WORKING_SPACE_STAGES, SuspensionStage, static_deflection_m
-from ._track_frf import FRF_INPUTS, TrackFRF, track_frf, track_frfs
-from ._validation import (
-    BumpStopError,
-    ParameterError,
-    RideCoreError,
-    SpectrumError,
-    UnstableSystemError,
-    check_bounds,
-    check_choice,
-    check_domain,
-    check_finite,
-    check_name,
-    check_nonnegative,
-    check_positive,
-    check_type,
-    check_valid_key,
-)
-from .iso2631 import weighting
+from __future__ import annotations
+
+import importlib
+
+#: submodule -> the public names it supplies, imported at their first use
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "._compare": ("CompareRow", "CompareTable", "compare_designs"),
+    "._components": (
+        "NONNEGATIVE_KINDS", "POSITIVE_KINDS", "CarbodyBending", "CarbodyBendingEI", "Domain", "check_batch",
+        "parameter_axis_label", "parameter_domains", "parameter_kinds", "parameter_labels", "parameter_symbols",
+        "parameter_title", "parameter_units",
+    ),
+    "._design": (
+        "SPEED_KMH", "Design", "EvaluationSettings", "Parameter", "design_names", "load_design", "resolve_toml",
+        "shipped_names",
+    ),
+    "._evaluate": (
+        "OutputLabel", "RideAnalysis", "RideMetrics", "RideSpectra", "WorkingSpaceWarning", "analyse", "evaluate",
+        "evaluate_rows", "output_axis_label", "output_labels", "output_title", "ride_spectra",
+    ),
+    "._figures": (
+        "DPI_RANGE", "FIGURE_FORMATS", "FigureOptions", "add_axis_factors_argument", "add_figure_arguments",
+        "check_axis_factors", "figure_options", "new_figure", "save_figure",
+    ),
+    "._frf": ("FrfResult", "IllConditionedError", "frf"),
+    "._model": (
+        "BENDING_GEOMETRY", "GEOMETRY_PARAMETERS", "SEAT_POSITION", "Model", "bending_frequency_hz",
+        "bending_stiffness", "build_human_model", "build_model", "unbatched_parameters",
+    ),
+    "._modes": (
+        "HuntingResult", "HuntingSpeeds", "ModalAnalysis", "Mode", "OverdampedRoot", "hunting_speed",
+        "hunting_speeds", "modal_analysis", "modes",
+    ),
+    "._outputs": (
+        "DEFAULT_OUT", "METADATA_FILE", "METADATA_KEY", "TABLE_WIDTH", "design_hash", "json_text", "new_run_dir",
+        "recording_command", "run_metadata", "wrap_text", "write_bytes", "write_csv", "write_json", "write_text",
+    ),
+    "._passengers": ("MAX_COUPLED_PASSENGERS", "coupled_memory_bytes", "coupled_model", "coupled_position_metrics"),
+    "._positions": (
+        "EN12299_POSITIONS", "POSITION_METRICS", "Position", "PositionMetrics", "en12299_positions", "map_positions",
+        "position_metrics", "worst_positions",
+    ),
+    "._scatter": (
+        "PASSENGER", "TRACK", "U_CLIP", "Marginal", "Scatter", "check_sample_size", "load_scatter",
+        "scatter_from_dict", "scatter_names",
+    ),
+    "._stages": (
+        "GRAVITY", "HUMAN_MASSES", "STAGES", "WORKING_SPACE_STAGES", "SuspensionStage", "static_deflection_m",
+    ),
+    "._track_frf": ("FRF_INPUTS", "TrackFRF", "track_frf", "track_frfs"),
+    "._validation": (
+        "BumpStopError", "ParameterError", "RideCoreError", "SpectrumError", "UnstableSystemError", "check_bounds",
+        "check_choice", "check_domain", "check_finite", "check_name", "check_nonnegative", "check_positive",
+        "check_type", "check_valid_key",
+    ),
+    ".iso2631": ("weighting",),
+}
+_SOURCE = {name: module for module, names in _EXPORTS.items() for name in names}
+
+
+def __getattr__(name: str):
+    """Import the submodule that supplies public ``name`` on its first use (PEP 562)."""
+    module = _SOURCE.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # later reads find it without this hook
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_SOURCE))
+
 
 __all__ = [
     "Design",
