@@ -5,19 +5,27 @@ Each subcommand lives in its own module exposing ``NAME``, ``HELP``,
 here; the packages above it (``studies``, ``optimise``) contribute theirs through
 the ``ridecore.commands`` entry points of their distribution (pyproject.toml), so
 ridecore never names or imports them (the layer rule, tests/test_layers.py).
+
+``main`` imports a subcommand's module only when that command is parsed: the others
+are listed by the ``NAME`` and ``HELP`` their source declares (string constants, read
+without running the module, :func:`declared_name_help`), so ``ride --version``,
+``ride --help`` and ``ride list`` do not import every command and the model behind it
+(issue 25: start-up; tests/test_startup.py).
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
 import os
+import re
 import sys
 
 from .._outputs import recording_command
 from .._validation import RideCoreError
 
-__all__ = ["main", "OWN_MODULES", "ENTRY_POINT_GROUP", "subcommand_modules"]
+__all__ = ["main", "OWN_MODULES", "ENTRY_POINT_GROUP", "subcommand_modules", "declared_name_help"]
 
 #: ridecore's own subcommand modules
 OWN_MODULES = (
@@ -51,32 +59,115 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
-def _build_parser() -> argparse.ArgumentParser:
+#: a module-level ``NAME = ...`` or ``HELP = ...`` at the start of a line
+_DECLARATION = re.compile(r"^(NAME|HELP)\s*=", re.MULTILINE)
+
+
+def _module_source(modname: str) -> str | None:
+    """The source text of module ``modname``, found without importing it (its parent
+    package is imported if it is not yet); None where it has no source file."""
+    import importlib.machinery
+    import importlib.util
+
+    parent, _, child = modname.rpartition(".")
+    try:
+        if parent in sys.modules:
+            locations = sys.modules[parent].__path__
+        else:
+            spec = importlib.util.find_spec(parent)
+            locations = spec.submodule_search_locations if spec else None
+        spec = importlib.machinery.PathFinder.find_spec(child, locations) if locations else None
+        if spec is None or not isinstance(spec.loader, importlib.machinery.SourceFileLoader):
+            return None
+        with open(spec.origin, encoding="utf-8") as f:
+            return f.read()
+    except (ImportError, AttributeError, OSError, UnicodeDecodeError, ValueError):
+        return None
+
+
+def declared_name_help(modname: str) -> tuple[str, str] | None:
+    """``(NAME, HELP)`` of subcommand module ``modname`` read from its source without
+    running it: the first module-level assignment of each, where its value is a string
+    literal (implicitly concatenated and parenthesised allowed).  None where either is
+    missing or computed; the module is then imported to learn them."""
+    text = _module_source(modname)
+    if text is None:
+        return None
+    found: dict[str, str] = {}
+    for m in _DECLARATION.finditer(text):
+        if m.group(1) in found:
+            continue
+        lines = text[m.start():].splitlines()
+        for n in range(1, min(len(lines), 12) + 1):  # the statement: the fewest lines that parse
+            try:
+                body = ast.parse("\n".join(lines[:n])).body
+            except SyntaxError:
+                continue
+            node = body[0] if len(body) == 1 else None
+            if isinstance(node, ast.Assign) and isinstance(node.value, ast.Constant) \
+                    and isinstance(node.value.value, str):
+                found[m.group(1)] = node.value.value
+            break
+        if m.group(1) not in found:
+            return None
+    return (found["NAME"], found["HELP"]) if len(found) == 2 else None
+
+
+def _attach(p: argparse.ArgumentParser, mod) -> None:
+    """Give subcommand parser ``p`` module ``mod``'s arguments and ``run``."""
+    mod.add_arguments(p)
+    p.set_defaults(_run=mod.run)
+
+
+class _Subcommands(argparse._SubParsersAction):
+    """Subparsers whose modules are imported when their command is parsed (``pending``:
+    NAME -> module, listed from its declared NAME and HELP but not yet imported)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.pending: dict[str, str] = {}
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        modname = self.pending.pop(values[0], None) if values else None
+        if modname is not None:
+            _attach(self.choices[values[0]], importlib.import_module(modname))
+        super().__call__(parser, namespace, values, option_string)
+
+
+def _build_parser(*, lazy: bool = False) -> argparse.ArgumentParser:
+    """The ``ride`` parser.  Every subcommand module is imported and adds its arguments,
+    unless ``lazy`` (``main``'s): then a module whose NAME and HELP its source declares
+    is imported only when its command is parsed."""
     parser = argparse.ArgumentParser(
         prog="ride",
         description="Railway ride comfort: track-vehicle-human model, ISO 2631-1 metrics, "
         "sensitivity analysis and optimisation.",
     )
     parser.add_argument("--version", action="version", version=f"ride (ridecore) {_version()}")
+    parser.register("action", "parsers", _Subcommands)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for modname in subcommand_modules():
+        declared = declared_name_help(modname) if lazy else None
+        if declared is not None:
+            name, help_ = declared
+            sub.add_parser(name, help=help_, description=help_)
+            sub.pending[name] = modname
+            continue
         try:
             mod = importlib.import_module(modname)
         except ModuleNotFoundError as err:
             if err.name != modname:
                 raise
             continue  # registered but not importable here; tests/test_cli.py checks all are present
-        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
-        mod.add_arguments(p)
-        p.set_defaults(_run=mod.run)
+        _attach(sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP), mod)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``ride`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
-    parser = _build_parser()
+    parser = _build_parser(lazy=True)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse has printed its one-line usage error
