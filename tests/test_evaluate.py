@@ -156,11 +156,22 @@ def test_grid_covers_bands_whose_nominal_is_below_the_exact_centre():
 
 
 def test_default_grid_meets_the_convergence_target(paper):
-    """a_v on the default grid within 1e-4 of a 20 000-point reference (issue 7)."""
+    """a_v on the default grid within 1e-4 of a converged reference (issue 7).
+
+    The reference has 2401 points, not 20 000: the band integrator's memory grows as
+    n_freq^2 (_grid.py; 9.7 GB at 20 000 points, 0.15 GB at 2401) and Simpson's rule
+    in ln f converges as about n^-4 here (docs/PERFORMANCE.md section 3: 3.6e-5 at 300
+    points, 1.1e-7 at 1200).  The test checks that the reference is converged: halving
+    its spacing from 1201 points changes a_v by at most 1e-6 (measured 1.05e-7), so at
+    n^-4 its own error is at most 1e-6 / 15, under 0.1 % of the 1e-4 target (measured:
+    6.5e-9 against 4801 points).  The verdict on the default grid is the 20 000-point
+    reference's unless its error lies within 7e-8 of the target."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ref = ridecore.evaluate(paper, n_freq=20000)
+        ref = ridecore.evaluate(paper, n_freq=2401)
+        half = ridecore.evaluate(paper, n_freq=1201)
         m = ridecore.evaluate(paper)
+    assert abs(half.a_v / ref.a_v - 1) <= 1e-6
     assert abs(m.a_v / ref.a_v - 1) <= 1e-4
 
 
