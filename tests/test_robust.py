@@ -71,7 +71,10 @@ def test_the_optimiser_finds_the_known_robust_optimum():
     rp, r = robust_optimise(quad_problem(), s, "local", statistic="mean+2std", budget=200, seed=0)
     x_exact = minimize_scalar(exact_J, bounds=(-2, 3), method="bounded", options={"xatol": 1e-12}).x
     grid = np.linspace(0.5, 1.2, 70001)
-    x_sample = grid[np.argmin(sample_J(grid, s.values[:, 0]))]
+    # the sample's statistic on the grid in 14 slices of 5000 points (each row is its own
+    # x: the same numbers as one call, without its 70001 x 1024 temporaries, 1.2 GB)
+    J = np.concatenate([sample_J(g, s.values[:, 0]) for g in np.array_split(grid, 14)])
+    x_sample = grid[np.argmin(J)]
     # the optimiser minimises the sample's statistic: to SLSQP's tolerance on a
     # function with curvature ~4 (1e-4 in x is 2e-8 in J), and the grid step 1e-5
     assert r.feasible and abs(r.optimum.x[0] - x_sample) < 1e-4
