@@ -261,7 +261,10 @@ def _load_inertia(name: str):
     return coef
 
 
-@functools.lru_cache(maxsize=64)
+# 8 geometries: an entry holds about 7 MB (the paper coach's parametric matrices) and a
+# new geometry's assembly takes about 20 ms; a study or an optimiser shares one, a
+# compare a few.  64 entries held up to 0.45 GB for a process that met many (issue 25)
+@functools.lru_cache(maxsize=8)
 def _parametric(geometry: tuple[tuple[str, float], ...], track_elements: str, bending: str | None = None):
     """The assembly of one geometry, cached: its selector rows and counts are shared
     by every model of that geometry, so they are handed out read-only.  bending:
