@@ -10,6 +10,20 @@ from ridecore._design import load_design
 from ridecore._model import Model, build_model
 
 
+@pytest.fixture(autouse=True, scope="module")
+def _no_idle_worker_pool():
+    """Each test module ends the joblib worker pool it started, if any: an idle pool
+    keeps its processes (about 0.1 GB each) for 300 s, and with two pytest workers
+    the pools left over from earlier modules were a fifth of the suite's peak memory
+    (issue 25).  The next module that needs one starts its own (about 1 s)."""
+    yield
+    from joblib.externals.loky import reusable_executor
+
+    executor = getattr(reusable_executor, "_executor", None)  # None: no pool was started
+    if executor is not None:
+        executor.shutdown(wait=True)
+
+
 @pytest.fixture(scope="session")
 def paper():
     return load_design("paper")
