@@ -159,6 +159,8 @@ def test_no_pyplot_after_importing_and_drawing(tmp_path):
         import matplotlib
         matplotlib.use("pdf")
         import ridecore, studies, optimise, ridecore.cli
+        for name in ridecore.__all__:  # ridecore imports its names at first use: all of them
+            getattr(ridecore, name)
         sys.path.insert(0, {str(ROOT / "tests")!r})
         import test_global_state as t
         folder = Path({str(tmp_path)!r})
