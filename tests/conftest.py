@@ -3,11 +3,29 @@ wraps a hand-built :class:`~ridecore._assembly.Assembly` as a Model for ``frf``.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 from ridecore._design import load_design
 from ridecore._model import Model, build_model
+
+
+def pytest_configure(config):
+    """On a pytest-xdist worker (two of them on two cores: pyproject.toml's addopts)
+    BLAS runs one thread: two workers each running two OpenBLAS threads oversubscribed
+    the cores and doubled the wall and CPU time of the linear-algebra tests (issue 25).
+    A runtime limit (threadpoolctl), not an environment variable, so the processes the
+    tests start still get the defaults the code under test must set itself."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        import scipy.linalg  # noqa: F401  (scipy's own OpenBLAS, loaded so that the limit reaches it)
+        from threadpoolctl import threadpool_limits
+
+        config.stash[_BLAS_LIMIT] = threadpool_limits(limits=1)
+
+
+_BLAS_LIMIT = pytest.StashKey()
 
 
 @pytest.fixture(autouse=True, scope="module")

@@ -79,10 +79,15 @@ class _Threads:
 
 
 def test_every_worker_runs_one_blas_thread():
-    """loky workers (and the sequential path) evaluate their chunks on one thread."""
+    """loky workers (and the sequential path) evaluate their chunks on one thread,
+    whatever the caller's BLAS runs (two threads here, so that the check holds where
+    the test process itself runs one: a pytest-xdist worker, tests/conftest.py)."""
+    from threadpoolctl import threadpool_limits
+
     X = np.zeros((8, 1))
     for backend, jobs in (("loky", 2), ("sequential", 1)):
-        res = evaluate_batch(_Threads(), X, n_jobs=jobs, backend=backend, chunk_size=2, progress=False)
+        with threadpool_limits(limits=2):
+            res = evaluate_batch(_Threads(), X, n_jobs=jobs, backend=backend, chunk_size=2, progress=False)
         assert res.ok.all(), backend
         assert np.all(res.Y[:, 0] == 1.0), (backend, res.Y[:, 0])
         if backend == "loky":  # the chunks ran in worker processes, not in this one
