@@ -15,7 +15,13 @@ from ridecore.engine import VectorFunction
 from studies._cli_uncertainty import main
 from studies._uncertainty import comfort_probabilities, describe, propagate
 
-openturns = pytest.importorskip("openturns")
+
+@pytest.fixture
+def openturns():
+    """method="pce" runs on OpenTURNS (the uq extra; the test extra installs it): asked
+    for by the tests that use it, so the others neither need nor load it (0.12 GB)."""
+    return pytest.importorskip("openturns")
+
 
 # Ishigami (a = 7, b = 0.1, inputs uniform on [-pi, pi]): Ishigami & Homma (1990);
 # mean a/2, variance and Sobol' indices from Sobol' & Levitan (1999)
@@ -71,7 +77,7 @@ def _ishigami(X):
 # -- analytic checks ------------------------------------------------------------
 
 
-def test_linear_gaussian_mean_and_std(design):
+def test_linear_gaussian_mean_and_std(design, openturns):
     """y = 2 x1 - x2 + 0.5 x3 of independent normals: mean and std exact."""
     ms = (Marginal("x1", "normal", 1.0, 2.0), Marginal("x2", "normal", -3.0, 0.5),
           Marginal("x3", "normal", 0.0, 1.0))
@@ -104,7 +110,7 @@ def test_lognormal_cov_gives_the_named_mean_and_cov(design):
     assert m.std / m.mean == pytest.approx(0.2, rel=1e-12)
 
 
-def test_ishigami_pce_and_qmc_converge(design):
+def test_ishigami_pce_and_qmc_converge(design, openturns):
     """Ishigami: PCE mean, std and Sobol' indices near exact at n = 1024; QMC mean and std."""
     ms = tuple(Marginal(f"x{i}", "uniform", -math.pi, math.pi) for i in (1, 2, 3))
     sc = _scatter(design, ms)
