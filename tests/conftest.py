@@ -3,11 +3,43 @@ wraps a hand-built :class:`~ridecore._assembly.Assembly` as a Model for ``frf``.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 from ridecore._design import load_design
 from ridecore._model import Model, build_model
+
+
+def pytest_configure(config):
+    """On a pytest-xdist worker (two of them on two cores: pyproject.toml's addopts)
+    BLAS runs one thread: two workers each running two OpenBLAS threads oversubscribed
+    the cores and doubled the wall and CPU time of the linear-algebra tests (issue 25).
+    A runtime limit (threadpoolctl), not an environment variable, so the processes the
+    tests start still get the defaults the code under test must set itself."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        import scipy.linalg  # noqa: F401  (scipy's own OpenBLAS, loaded so that the limit reaches it)
+        from threadpoolctl import threadpool_limits
+
+        config.stash[_BLAS_LIMIT] = threadpool_limits(limits=1)
+
+
+_BLAS_LIMIT = pytest.StashKey()
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _no_idle_worker_pool():
+    """Each test module ends the joblib worker pool it started, if any: an idle pool
+    keeps its processes (about 0.1 GB each) for 300 s, and with two pytest workers
+    the pools left over from earlier modules were a fifth of the suite's peak memory
+    (issue 25).  The next module that needs one starts its own (about 1 s)."""
+    yield
+    from joblib.externals.loky import reusable_executor
+
+    executor = getattr(reusable_executor, "_executor", None)  # None: no pool was started
+    if executor is not None:
+        executor.shutdown(wait=True)
 
 
 @pytest.fixture(scope="session")
