@@ -162,9 +162,6 @@ def _c(v) -> str:
 
 
 #: characters per line of a parameter's title beside its bar (fontsize 7: ~2 in)
-_TICK_CHARS = 34
-
-
 def _index_unit(info, output: str) -> str:
     """The unit of the ranking indices: variance fractions are dimensionless; Morris'
     elementary effects carry the output's unit (per unit of the scaled parameter)."""
@@ -174,19 +171,34 @@ def _index_unit(info, output: str) -> str:
     return "-" if lab is None or lab.unit in ("", "1") else lab.unit
 
 
-def indices_figure(path: Path, result: StudyResult, options: FigureOptions | None = None) -> Path:
-    """Horizontal bars per output, ranked, error bars = CI half-widths; each bar
-    named by the parameter's title (wrapped), each panel by the output's label and
-    its index axis with its unit.  Written by ``ridecore.save_figure`` (format and
-    dpi of ``options``; default PNG); returns the path written."""
+def indices_figure(path: Path | None, result: StudyResult, options: FigureOptions | None = None):
+    """Ranked horizontal bars per output (largest on top), error bars = CI half-widths,
+    each bar named by the parameter's short name (``k_45_z``), each panel by the output's
+    label and its index axis with its unit; the parameters' descriptions once, in a key
+    under the panels (not in every panel's ticks).  Written by ``ridecore.save_figure``
+    (format and dpi of ``options``; default PNG); path None: returns the Figure."""
     st = result.study
     info = METHODS[st.method.name]
     shown = [k for k in info.index_names if k not in info.no_conf] or list(info.index_names)
     n_out = len(result.indices)
-    ticks = {n: textwrap.fill(_parameter_title(n), _TICK_CHARS, break_on_hyphens=False) for n in st.names}
-    lines = sum(t.count("\n") + 1 for t in ticks.values())
-    # ~0.13 in per line of 7 pt text, at least the bar group's 0.32 in per parameter
-    fig = new_figure((0.4 + 4.2 * n_out, 1.4 + max(0.32 * len(st.names), 0.13 * lines)))
+    width_in = max(6.0, 0.6 + 3.0 * n_out)
+    def described(n: str) -> str:  # "k_23_z: seat cushion ..." (the title without its leading name)
+        t = _parameter_title(n)
+        return f"{n}: {t.split(' — ', 1)[1] if t.startswith(n + ' — ') else t}"
+
+    key = [described(n) for n in st.names]
+    # the key in as many columns as fit (~3.6 in each at 7 pt), ~0.14 in per wrapped line
+    ncol = max(1, int(width_in // 3.6))
+    per_col = -(-len(key) // ncol)
+    wrapped = [textwrap.fill(k, 58, subsequent_indent="    ", break_on_hyphens=False) for k in key]
+    key_lines = max((sum(w.count("\n") + 1 for w in wrapped[c * per_col:(c + 1) * per_col])
+                     for c in range(ncol)), default=0)
+    panels_in = 1.2 + 0.26 * len(st.names)
+    key_in = 0.2 + 0.14 * key_lines
+    fig = new_figure((width_in, panels_in + key_in + 0.8), layout=None)  # margins set here: room for the key
+    bottom = (key_in + 0.45) / (panels_in + key_in + 0.8)
+    fig.subplots_adjust(left=0.5 / width_in + 0.06, right=0.98, top=1 - 0.8 / (panels_in + key_in + 0.8),
+                        bottom=bottom, wspace=0.35)
     axes = fig.subplots(1, n_out, squeeze=False)
     width = 0.8 / len(shown)
     for ax, (out, r) in zip(axes[0], result.indices.items()):
@@ -197,14 +209,19 @@ def indices_figure(path: Path, result: StudyResult, options: FigureOptions | Non
             errs = np.array([p.conf(k) if p.conf(k) is not None else 0.0 for p in ranked])
             ax.barh(y + (j - (len(shown) - 1) / 2) * width, np.nan_to_num(vals), width,
                     xerr=np.nan_to_num(errs), capsize=2, label=k)
-        ax.set_yticks(y, [ticks[p.parameter] for p in ranked], fontsize=7)
-        ax.set_title(textwrap.fill(_output_axis_label(out), 40, break_on_hyphens=False), fontsize=8)
-        ax.set_xlabel(f"{', '.join(shown)} ({_index_unit(info, out)})")
+        ax.set_yticks(y, [p.parameter for p in ranked], fontsize=8)
+        ax.set_title(textwrap.fill(_output_axis_label(out), 44, break_on_hyphens=False), fontsize=8)
+        ax.set_xlabel(f"{', '.join(shown)} ({_index_unit(info, out)})", fontsize=8)
         ax.axvline(0.0, color="k", lw=0.5)
         ax.grid(True, axis="x", alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
+    for c in range(ncol):
+        fig.text(0.02 + c / ncol, (key_in + 0.05) / (panels_in + key_in + 0.8),
+                 "\n".join(wrapped[c * per_col:(c + 1) * per_col]), fontsize=7, va="top", ha="left")
     fig.suptitle(f"{st.name}: {info.title}, n = {st.method.n}, "
-                 f"{st.method.conf_level:.0%} CI", fontsize=10)
+                 f"{st.method.conf_level:.0%} CI", fontsize=9)
+    if path is None:
+        return fig
     return save_figure(fig, path, options)
 
 

@@ -368,3 +368,23 @@ def test_resume_without_matching_folder_fails(tmp_path, capsys):
     study = _write(tmp_path, SMALL)
     assert main(["sensitivity", str(study), "--resume", "--out", str(tmp_path)]) == 2
     assert "--resume: expected a run folder of study small-sobol" in capsys.readouterr().err
+
+
+def test_the_indices_figure_names_bars_short_and_describes_them_once(tmp_path):
+    """indices.png (issue 26): ticks are the parameters' short names, ranked (largest
+    total index on top); each description is in the figure's key once, not in every
+    panel; the figure stays within a page's width."""
+    import matplotlib.text
+
+    from studies._report import indices_figure
+
+    study = load_study("seat").with_changes(n=8)  # 56 evaluations: the figure's layout, not the indices
+    res = run_study(study, n_jobs=1, progress=False)
+    fig = indices_figure(None, res)
+    texts = [t.get_text() for t in fig.findobj(matplotlib.text.Text)]
+    for ax, r in zip(fig.axes, res.indices.values()):
+        ticks = [t.get_text() for t in ax.get_yticklabels()]
+        assert ticks == [p.parameter for p in r.ranked()[::-1]]
+    for name in study.names:
+        assert sum(t.count(f"{name}: ") for t in texts) == 1
+    assert fig.get_figwidth() <= 13.0  # 4 panels: 1400 px at the default 110 dpi, against 1892 before
