@@ -134,3 +134,15 @@ def test_ride_run_reports_the_en12299_positions(tmp_path, capsys):
     ref = ridecore.position_metrics(ridecore.load_design("paper"))
     assert pos["centre"]["a_v"] == pytest.approx(float(ref.a_v[0]), rel=1e-12)
     assert pos["centre"]["a_v"] < pos["bogie_1"]["a_v"] and pos["centre"]["a_v"] < pos["bogie_2"]["a_v"]
+
+
+def test_run_json_records_the_designs_name_and_hash(tmp_path, capsys):
+    """run.json of ride run (and simulate) names the design and its content hash, as the
+    README promises, equal to metrics.json's (issue 26: both were null)."""
+    from ridecore import design_hash, load_design
+
+    assert main(["run", "paper", "--no-figures", "--out", str(tmp_path)]) == 0
+    capsys.readouterr()
+    (folder,) = tmp_path.iterdir()
+    meta = json.loads((folder / "run.json").read_text())
+    assert meta["design"] == "paper" and meta["design_hash"] == design_hash(load_design("paper"))

@@ -115,7 +115,7 @@ def run(args) -> int:
     listed = listed_modes(eig.modes, m.f_max_hz, args.modes)
     checks = design_checks(design, speed, args.track)  # where the metric does not look
 
-    out = new_run_dir(args.out, "run", design.name)
+    out = new_run_dir(args.out, "run", design.name, design=design)
     metrics = m.to_dict()
     metrics.update(hunt.report())
     metrics["modes"] = [md.to_dict() for md in listed]

@@ -127,7 +127,7 @@ def run(args) -> int:
                          nonlinear=args.nonlinear, reference=args.reference, fs_hz=args.fs,
                          amplitudes=args.amplitudes, progress=lambda n: bar.update(int(n)))
 
-    out = new_run_dir(args.out, "simulate", design.name)
+    out = new_run_dir(args.out, "simulate", design.name, design=design)
     res = cmp.to_dict()
     comfort = record_comfort(cmp.response)
     res["comfort"] = comfort.to_dict()
