@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 import ridecore
@@ -99,3 +100,31 @@ def test_a_record_shorter_than_a_period_has_no_mean_comfort(tmp_path, capsys):
     assert main(["simulate", "paper", *SHORT, "--no-figures", "--out", str(tmp_path / "t")]) == 0
     text = capsys.readouterr().out
     assert "N_MV per" not in text and "shorter than one" in text
+
+
+def test_the_time_history_names_every_trace_and_shows_the_worst_window(tmp_path):
+    """time_history.png (issue 26): every deflection trace in a legend by its element's
+    place, short y labels that do not overlap, and the window around the largest vertical
+    seat acceleration (not the first 20 s)."""
+    import warnings as _w
+
+    import ridecore
+    from ridecore.cli._simulate import _history_figure, history_window
+    from ridecore.timedomain import compare_routes
+
+    with _w.catch_warnings():
+        _w.simplefilter("ignore")
+        cmp = compare_routes(ridecore.load_design("paper"), length_m=2000.0, seed=3, fs_hz=400.0)
+    win = history_window(cmp.response)
+    peak = int(np.argmax(np.abs(cmp.response.signal("seat_z"))))
+    assert win.start <= peak < win.stop
+    fig = _history_figure(tmp_path / "h.png", cmp, "t", None)
+    for ax in fig.axes[1:]:
+        traces = [ln for ln in ax.get_lines() if ln.get_linestyle() == "-"]
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert len(traces) >= 2 and all(ln.get_label() in labels for ln in traces)
+    fig.canvas.draw()
+    rend = fig.canvas.get_renderer()
+    boxes = [ax.yaxis.label.get_window_extent(rend) for ax in fig.axes]
+    for a, b in zip(boxes, boxes[1:]):
+        assert a.y0 >= b.y1 or b.y0 >= a.y1  # stacked panels' y labels apart

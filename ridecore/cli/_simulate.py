@@ -193,29 +193,54 @@ def _psd_figure(path, design, speed, cmp, title, options) -> None:
     save_figure(fig, path, options)
 
 
-def _history_figure(path, cmp, title, options) -> None:
-    """Seat accelerations and the suspension deflections against the stop clearances."""
+def history_window(r, length_s: float = PLOT_S) -> slice:
+    """The samples shown: ``length_s`` of record around its largest vertical seat
+    acceleration (where a reader looks first), inside the record."""
+    n = min(r.n_samples, int(round(length_s * r.fs_hz)))
+    peak = int(np.argmax(np.abs(r.signal("seat_z"))))
+    start = min(max(0, peak - n // 2), r.n_samples - n)
+    return slice(start, start + n)
+
+
+def _element_label(name: str) -> str:
+    """'primary_z_w1_L' -> 'wheelset 1 left' (the element's place, for a legend)."""
+    parts = name.split("_")
+    side = {"L": "left", "R": "right"}.get(parts[-1], parts[-1])
+    where = parts[-2]
+    place = (f"wheelset {where[1:]}" if where.startswith("w") else f"bogie {where[1:]}" if where.startswith("b")
+             else where)
+    return f"{place} {side}"
+
+
+def _history_figure(path, cmp, title, options):
+    """Seat accelerations and every suspension element's deflection against its stop
+    clearance, each trace in the legend, over the window of :func:`history_window`;
+    short axis labels (the stage's meaning in each panel's title).  Returns the Figure."""
     r = cmp.response
-    n = min(r.n_samples, int(PLOT_S * r.fs_hz))
-    t = r.t_s[:n]
-    fig = new_figure((10, 8))
+    win = history_window(r)
+    t = r.t_s[win]
+    fig = new_figure((10, 8.5))
     axes = fig.subplots(1 + len(WORKING_SPACE_STAGES), 1, sharex=True)
     for name in ("seat_z", "seat_y"):
-        axes[0].plot(t, r.signal(name)[:n], lw=0.6, label=name)
-    axes[0].set_ylabel("seat acceleration (m/s²)")
-    axes[0].legend(fontsize=8)
+        axes[0].plot(t, r.signal(name)[win], lw=0.6, label=name)
+    axes[0].set_ylabel("acceleration (m/s²)")
+    axes[0].set_title("seat accelerations", fontsize=8)
+    axes[0].legend(fontsize=7, ncol=2, loc="upper right")
     for ax, stage in zip(axes[1:], WORKING_SPACE_STAGES, strict=True):
         hits = [h for h in cmp.stops.hits if h.stage == stage]
         for h in hits:
-            ax.plot(t, 1e3 * r.signal(h.element)[:n], lw=0.5)
+            ax.plot(t, 1e3 * r.signal(h.element)[win], lw=0.5, label=_element_label(h.element))
         if hits:
-            ax.axhline(-1e3 * hits[0].clearance_m, color="C3", ls="--",
+            ax.axhline(-1e3 * hits[0].clearance_m, color="k", ls="--", lw=0.8,
                        label=f"bump stop ({cmp.reference})")
-        ax.set_ylabel(f"{stage} ({WORKING_SPACE_STAGES[stage].name}) elongation (mm)")
-        ax.legend(fontsize=8)
+        ax.set_ylabel("elongation (mm)")
+        ax.set_title(f"{stage}: {WORKING_SPACE_STAGES[stage].title}", fontsize=8)
+        ax.legend(fontsize=6, ncol=5, loc="upper right")
     axes[-1].set_xlabel("time (s)")
-    fig.suptitle(title, fontsize=9)
+    fig.suptitle(f"{title}\n{t[-1] - t[0] + 1 / r.fs_hz:.0f} s around the largest vertical seat acceleration "
+                 f"(t = {r.t_s[int(np.argmax(np.abs(r.signal('seat_z'))))]:.1f} s)", fontsize=9)
     save_figure(fig, path, options)
+    return fig
 
 
 #: mean comfort values printed per index (one per 5 min period; all are in the JSON)
