@@ -40,6 +40,7 @@ from ridecore import (
 from ridecore.engine import (
     MAX_EVALUATIONS,
     SECONDS_PER_EVALUATION,
+    HuntingSearch,
     evaluate_batch,
     physical_memory_bytes,
     resolve_backend,
@@ -198,6 +199,31 @@ def with_axis_factors(problem: Problem, axis_factors: str | None) -> Problem:
     return dataclasses.replace(problem, base=problem.base.with_settings(axis_factors=axis_factors))
 
 
+def _hunting_top(problem) -> float | None:
+    """The end of the hunting search behind the table's hunting rows, km/h (a value
+    there is a bound): ride run's whole search where the rows are the reported
+    designs' own (:func:`_exact_hunting`), else the candidates' search."""
+    if problem.hunting is None:
+        return None
+    h = problem.candidate_hunting()
+    return HuntingSearch().v_max_kmh if h.stop_kmh is not None else h.end_kmh
+
+
+def _exact_hunting(result, problem, reported):
+    """The result with its hunting constraint rows at ride run's whole search of the
+    baseline and the optimum (``reported``: their ridecore.hunting_speed): the
+    candidates' column stops at required + tol (issue 25), the table reports the speed."""
+    req = problem.hunting.required_kmh
+
+    def fix(cs, h):
+        v = float(h.v_max_kmh if h.speed_kmh is None else h.speed_kmh)
+        return tuple(dataclasses.replace(c, value=v, margin=v / req - 1.0) if c.name == "hunting_speed" else c
+                     for c in cs)
+
+    return dataclasses.replace(result, constraints=fix(result.constraints, reported["optimum"]),
+                   baseline_constraints=fix(result.baseline_constraints, reported["baseline"]))
+
+
 def run(args) -> int:
     figs = figure_options(args)  # checked before anything is loaded or created
     check_axis_factors(args.axis_factors)
@@ -242,6 +268,8 @@ def run(args) -> int:
     # the reported designs get ride run's whole hunting search (the candidates' search ends
     # near the constraint speed, where a stable design is only a bound)
     reported_hunting = {"baseline": hunting_speed(problem.base), "optimum": hunting_speed(design)}
+    if problem.hunting is not None and problem.candidate_hunting().stop_kmh is not None:
+        result = _exact_hunting(result, problem, reported_hunting)
     summary = _summary(result, problem, check, design_file, out)
     summary["hunting"] = {k: {**h.report(), "search": "ride run's (ridecore.hunting_speed)"}
                           for k, h in reported_hunting.items()}
@@ -249,7 +277,7 @@ def run(args) -> int:
     checks = {k: design_checks(d, cant_deficiency_m=problem.cant_deficiency_m, limits=problem.check_limits())
               for k, d in (("baseline", problem.base), ("optimum", design))}
     summary["checks"] = {k: c.to_dict() for k, c in checks.items()}
-    top = problem.hunting.required_kmh + problem.hunting.span_kmh if problem.hunting else None
+    top = _hunting_top(problem)
     for c in summary["constraints"]:  # a hunting constraint at its search's end is a bound
         if c["name"] == "hunting_speed" and top is not None and c["value"] >= top:
             c["value"], c["stable_to_kmh"] = None, c["value"]
@@ -361,8 +389,7 @@ def _print_table(result: OptimisationResult, problem: Problem, check, out,
     if result.constraints:
         print(f"\n  {'constraint':34s} {'unit':5s} {'baseline':>10s} {'optimum':>10s} "
               f"{'limit':>10s} {'margin':>8s}")
-        # the hunting speed is searched only up to required + span: a stable end is ">="
-        top = problem.hunting.required_kmh + problem.hunting.span_kmh if problem.hunting else None
+        top = _hunting_top(problem)  # a design stable to the search's end: ">="
 
         def fmt(c) -> str:
             if c.name == "hunting_speed" and top is not None and c.value >= top:

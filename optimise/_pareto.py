@@ -225,6 +225,13 @@ class _MultiProblem(Problem):
     def wide_hunting(self) -> bool:
         return any(o.column == HUNTING for o in self.pareto)
 
+    def candidate_hunting(self) -> HuntingSearch:
+        """Every front row reports its hunting speed: the constraint's whole search (not
+        stopped at the constraint speed), or ride run's where the margin is an objective."""
+        if self.wide_hunting:
+            return HuntingSearch()
+        return HuntingSearch() if self.hunting is None else self.hunting.search
+
     def model_function(self):
         if self.func is not None:
             return VectorFunction(self.func, self.names, self.outputs)
@@ -234,8 +241,7 @@ class _MultiProblem(Problem):
         policy.update({c: "max" for c in extra if c.startswith("working_space.")})
         if self.av_policy == "max":
             policy["a_v"] = "max"
-        hunting = HuntingSearch() if self.wide_hunting else fn.hunting
-        return replace(fn, outputs=fn.outputs + extra, speed_policy=policy, hunting=hunting)
+        return replace(fn, outputs=fn.outputs + extra, speed_policy=policy)
 
     def identity(self) -> dict:
         d = super().identity()

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -238,6 +238,22 @@ class HuntingConstraint:
         full = HuntingSearch()
         steps = math.ceil((self.required_kmh + self.span_kmh - full.v_min_kmh) / full.step_kmh)
         return HuntingSearch(full.v_min_kmh, full.v_min_kmh + steps * full.step_kmh, full.step_kmh, full.tol_kmh)
+
+    @property
+    def stop_kmh(self) -> float:
+        """Where a candidate's search stops, km/h: required + the search's tolerance
+        (issue 25: a candidate needs only to know whether it is stable up to the
+        constraint speed; the exact speed is searched for the reported designs)."""
+        return self.required_kmh + self.tol_kmh
+
+    @property
+    def candidate_search(self) -> HuntingSearch:
+        """The candidates' search: :attr:`search` stopped at :attr:`stop_kmh`.  Its
+        column is min(v_crit of :attr:`search`, stop_kmh), bit for bit, so the margin
+        v / required - 1 has the whole search's sign (feasibility) on every design and
+        its value wherever the constraint is violated or within the tolerance of
+        its limit; a design stable past the stop gets the margin tol / required."""
+        return replace(self.search, stop_kmh=self.stop_kmh)
 
     @property
     def v_max_kmh(self) -> float:
@@ -535,6 +551,14 @@ class Problem:
                 ["check.min_carbody_zeta"] if self.modes.min_zeta is not None else [])
         return tuple(out)
 
+    def candidate_hunting(self) -> HuntingSearch:
+        """The hunting search of the candidates' rows: the constraint's search stopped
+        at its constraint speed plus tolerance (HuntingConstraint.candidate_search;
+        the reported designs get ride run's whole search afterwards).  Studies that
+        report every row's hunting speed (a Pareto front, a robust table) override it
+        with the whole search."""
+        return HuntingSearch() if self.hunting is None else self.hunting.candidate_search
+
     def model_function(self):
         """The model in the engine's contract (ridecore.engine): X (n, D) SI -> rows
         of :attr:`outputs` (a VectorFunction of ``func`` for an analytic problem)."""
@@ -548,7 +572,7 @@ class Problem:
         hunting = HuntingSearch()
         if self.hunting is not None:
             outs += ("hunting_speed_kmh",)
-            hunting = self.hunting.search
+            hunting = self.candidate_hunting()
         checks = self.check_outputs
         # the worst speed of each check: the largest displacement, the lowest mode, the least damping
         policy = {w: "max" for w in ws} | {c: ("min" if c in ("check.lowest_carbody_hz", "check.min_carbody_zeta")
@@ -676,6 +700,9 @@ class Problem:
                 h = self.hunting
                 hs = h.search
                 d["hunting"] = [h.required_kmh, hs.v_min_kmh, hs.v_max_kmh, hs.step_kmh, hs.tol_kmh]
+                hm = self.candidate_hunting()
+                if hm.stop_kmh is not None:  # the candidates' column is clamped there (issue 25)
+                    d["hunting"].append(["stop_kmh", hm.stop_kmh])
             if self.curving is not None:
                 d["curving"] = [self.curving.cant_deficiency_m]
         return d

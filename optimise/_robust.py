@@ -376,6 +376,13 @@ class RobustProblem(Problem):
                 red.append(("mean", col[o], 0.0))
         return tuple(red)
 
+    def candidate_hunting(self):
+        """The constraint's whole search: a robust row's hunting column is an order
+        statistic of the sample's speeds, reported as such (not stopped at the constraint)."""
+        from ridecore.engine import HuntingSearch
+
+        return HuntingSearch() if self.hunting is None else self.hunting.search
+
     def model_function(self) -> RobustFunction:
         s = self.scatter
         D = self.dim

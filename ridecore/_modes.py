@@ -372,6 +372,7 @@ def hunting_speeds(
     v_max_kmh: float = 500.0,
     step_kmh: float = 20.0,
     tol_kmh: float = 0.5,
+    stop_kmh: float | None = None,
 ) -> HuntingSpeeds:
     """Lowest speed (km/h) at which each of B designs becomes unstable (linear
     hunting): ``design`` with ``overrides`` ({non-geometric parameter: (B,) SI},
@@ -380,8 +381,20 @@ def hunting_speeds(
     Sweeps v_min..v_max in steps of step_kmh, then bisects each design's first
     unstable interval to tol_kmh (the result is the unstable end, rounded to
     0.01 km/h); the designs of the batch are solved together at one speed each.
+
+    stop_kmh (v_min < stop_kmh <= v_max): search only as far as it takes to know
+    whether each design is stable up to stop_kmh (an optimiser's constraint speed
+    plus the tolerance): the scan ends at the first grid speed >= stop_kmh and a
+    design's bisection ends once its stable end reaches stop_kmh.  The result is then
+    the whole search's, bit for bit, wherever that is below stop_kmh, and NaN (stable
+    up to ``v_max_kmh`` = stop_kmh) where it is not: min(whole search, stop_kmh) in
+    the engine's clamped column (the same grid, the same bisection speeds, cut short).
     """
     check_search(v_min_kmh, v_max_kmh, step_kmh, tol_kmh)
+    if stop_kmh is not None and not (v_min_kmh < stop_kmh <= v_max_kmh):
+        from ._validation import ParameterError
+
+        raise ParameterError(f"stop_kmh: expected in ({v_min_kmh:g}, {v_max_kmh:g}] km/h, got {stop_kmh!r}")
     ov = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in (overrides or {}).items()}
     B = next(iter(ov.values())).size if ov else 1
     grid = np.arange(v_min_kmh, v_max_kmh + step_kmh / 2, step_kmh)
@@ -407,10 +420,13 @@ def hunting_speeds(
     unstable = np.zeros((B, G), dtype=bool)
     lam = np.full((B, G), np.nan + 0j)
     todo = np.arange(B)
-    for j0 in range(0, G, SCAN_CHUNK):
+    # with a stop: the grid up to its first speed >= stop_kmh (a design stable there
+    # is stable up to stop_kmh); the same chunks as the whole scan, the last cut short
+    G_scan = G if stop_kmh is None else min(G, int(np.searchsorted(grid, stop_kmh)) + 1)
+    for j0 in range(0, G_scan, SCAN_CHUNK):
         if todo.size == 0:
             break
-        js = np.arange(j0, min(G, j0 + SCAN_CHUNK))
+        js = np.arange(j0, min(G_scan, j0 + SCAN_CHUNK))
         mg, lm = margins(todo, np.tile(grid[js], todo.size), js.size)
         unstable[np.ix_(todo, js)] = (mg > 0).reshape(todo.size, js.size)
         lam[np.ix_(todo, js)] = lm.reshape(todo.size, js.size)
@@ -427,7 +443,9 @@ def hunting_speeds(
     lam_hi = lam[search, first[search]]  # the eigenvalue at each unstable end, kept as it moves
     # each design halves its own interval: the same sequence of speeds as a search
     # of that design alone
-    active = hi - lo > tol_kmh
+    stop = np.inf if stop_kmh is None else float(stop_kmh)
+    # a stable end at or past the stop proves v_crit > stop_kmh: that design's search is done
+    active = (hi - lo > tol_kmh) & (lo < stop)
     for _ in range(int(np.ceil(np.log2(step_kmh / tol_kmh))) + 2):  # bounded: each pass halves
         if not active.any():
             break
@@ -438,11 +456,17 @@ def hunting_speeds(
         hi[a] = np.where(up, mid, hi[a])
         lam_hi[a] = np.where(up, lm, lam_hi[a])
         lo[a] = np.where(up, lo[a], mid)
-        active = hi - lo > tol_kmh
+        active = (hi - lo > tol_kmh) & (lo < stop)
     if search.size:
-        speed[search] = np.round(hi, 2)
-        f_hz[search] = np.abs(lam_hi.imag) / (2 * np.pi)
-    return HuntingSpeeds(speed, f_hz, float(v_max_kmh))
+        v = np.round(hi, 2)
+        # past the stop: stable up to it (the whole search's value is above stop_kmh)
+        past = (lo >= stop) | (v >= stop)
+        speed[search] = np.where(past, np.nan, v)
+        f_hz[search] = np.where(past, np.nan, np.abs(lam_hi.imag) / (2 * np.pi))
+    if stop_kmh is not None:  # a first unstable grid speed at the start, past the stop
+        late = at_start & (speed >= stop)
+        speed[late], f_hz[late] = np.nan, np.nan
+    return HuntingSpeeds(speed, f_hz, float(v_max_kmh if stop_kmh is None else stop_kmh))
 
 
 def hunting_speed(

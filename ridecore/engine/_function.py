@@ -42,7 +42,7 @@ __all__ = ["RideFunction", "VectorFunction", "RowResults", "HuntingSearch", "SPE
 
 #: pseudo-parameter: a column of X that sets each row's running speed, km/h
 SPEED = "speed_kmh"
-#: output: the linear hunting critical speed, km/h (HuntingSearch.v_max_kmh where
+#: output: the linear hunting critical speed, km/h (HuntingSearch.end_kmh where
 #: the design is stable up to the end of the search: a lower bound)
 HUNTING = "hunting_speed_kmh"
 #: how an output is combined over the speeds
@@ -101,17 +101,32 @@ class RowResults:
 @dataclass(frozen=True)
 class HuntingSearch:
     """Where the hunting speed is searched (km/h): a sweep v_min..v_max in steps of
-    step_kmh, then bisection to tol_kmh (ridecore.hunting_speeds)."""
+    step_kmh, then bisection to tol_kmh (ridecore.hunting_speeds).
+
+    stop_kmh (None: the whole search): search only as far as it takes to know
+    whether a design is stable up to stop_kmh (an optimiser's candidates: the
+    constraint speed plus the tolerance); the column is then min(the whole search's
+    speed, stop_kmh), bit for bit, and a design stable up to the stop gets stop_kmh
+    (:attr:`end_kmh`)."""
 
     v_min_kmh: float = 20.0
     v_max_kmh: float = 500.0
     step_kmh: float = 20.0
     tol_kmh: float = 0.5
+    stop_kmh: float | None = None
 
     def __post_init__(self) -> None:
         from .._modes import check_search
 
         check_search(self.v_min_kmh, self.v_max_kmh, self.step_kmh, self.tol_kmh, "hunting search ")
+        if self.stop_kmh is not None and not (self.v_min_kmh < self.stop_kmh <= self.v_max_kmh):
+            raise ParameterError(f"hunting search stop_kmh: expected in ({self.v_min_kmh:g}, "
+                                 f"{self.v_max_kmh:g}] km/h, got {show(self.stop_kmh)}")
+
+    @property
+    def end_kmh(self) -> float:
+        """The column's value for a design stable to the end of the search, km/h (a bound)."""
+        return self.v_max_kmh if self.stop_kmh is None else float(self.stop_kmh)
 
 
 @dataclass(frozen=True)
@@ -329,7 +344,8 @@ class RideFunction:
         from .._modes import hunting_speeds
 
         h = self.hunting
-        kw = dict(v_min_kmh=h.v_min_kmh, v_max_kmh=h.v_max_kmh, step_kmh=h.step_kmh, tol_kmh=h.tol_kmh)
+        kw = dict(v_min_kmh=h.v_min_kmh, v_max_kmh=h.v_max_kmh, step_kmh=h.step_kmh, tol_kmh=h.tol_kmh,
+                  stop_kmh=h.stop_kmh)
         for i, f in enumerate(fails):  # each row on its own first: one bad row fails alone, not the batch
             if f is None and not checked:
                 try:
@@ -344,7 +360,7 @@ class RideFunction:
                 try:
                     d = self.base.with_overrides(dict(zip(par_names, map(float, Xp[i]))), source="batch override")
                     v = float(hunting_speeds(d, **kw).speed_kmh[0])
-                    Y[i, col] = h.v_max_kmh if math.isnan(v) else v
+                    Y[i, col] = h.end_kmh if math.isnan(v) else v
                 except ROW_ERRORS as err:
                     fails[i] = failure_of(err)
             return
@@ -369,7 +385,7 @@ class RideFunction:
                     fails[i] = failure_of(e)
             ok = np.array([fails[i] is None for i in rows])
             rows, v = rows[ok], v[ok]
-        Y[rows, col] = np.where(np.isnan(v), h.v_max_kmh, v)
+        Y[rows, col] = np.where(np.isnan(v), h.end_kmh, v)
 
 
 #: the prefix of the design-check outputs (ridecore._checks.CHECK_OUTPUTS)
