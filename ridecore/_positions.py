@@ -38,7 +38,8 @@ from ._assembly import Assembly, Body, Ground, par
 from ._basis import basis_for
 from ._components import SEAT_X, SEAT_Y, HumanBody, Seat
 from ._design import Design, load_design
-from ._evaluate import DEFAULT_N_FREQ, frequency_grid, grid_key, input_psd, metric_arrays
+from ._evaluate import DEFAULT_N_FREQ, frequency_grid, grid_key, input_psd
+from ._evaluate._kernel import position_metric_arrays
 from ._frf import frf
 from ._model import HUMAN_SEGMENTS, Model, _add_human, build_model, dof_selectors, kmh_to_m_s
 from ._response import lagged_response
@@ -73,6 +74,8 @@ _BEAM_FRACTION = 0.98
 _PASS_POSITIONS = 512
 #: the subsystem's response channels, in the order of the metrics kernel's layout
 _OUTPUTS = ("seat_z", "seat_y", "backrest_z", "head_z", "floor_z", "floor_y")
+#: the channels a position pass forms: those POSITION_METRICS read
+_MAP_OUTPUTS = ("seat_z", "seat_y", "floor_z", "floor_y")
 
 
 @dataclass(frozen=True)
@@ -377,20 +380,22 @@ def _position_pass(design, ov, pos, speed, track_name, factor_set, n_freq) -> di
     Rp = np.broadcast_to(R[..., touched], lead + (2 * n, touched.size)).reshape((b, n, 2, touched.size))
     T = _transfer(design, ov, f_key)  # (n_freq, 4, 2) or (b, n_freq, 4, 2)
     T = T.reshape((-1, 1) + T.shape[-3:])  # (1 or b, 1 [positions], n_freq, 4, 2)
-    # written in the kernel's layout (designs x positions first), no copy after
-    He = np.empty((b, n, f.size, len(_OUTPUTS), Hd.shape[-1]), dtype=complex)
-    Hf = He[..., 4:, :]
+    # the channels the position metrics read (_MAP_OUTPUTS: no backrest or head, which
+    # only the transmissibilities use), designs x positions first, no copy after
+    He = np.empty((b, n, f.size, len(_MAP_OUTPUTS), Hd.shape[-1]), dtype=complex)
+    Hf = He[..., 2:, :]
     # the floor of every position from the DoF responses: one real GEMM per design on
     # the real and imaginary parts, (2 n_pos, k) @ (k, n_freq 4 x 2)
     Hd2 = np.ascontiguousarray(np.moveaxis(Hd.reshape((b,) + Hd.shape[-3:]), -2, -3)).view(float)
     G = (Rp.reshape(b, 2 * n, touched.size) @ Hd2.reshape(b, touched.size, -1)).view(complex)
     Hf[...] = np.moveaxis(G.reshape(b, n, 2, f.size, Hd.shape[-1]), 3, 2)  # (b, n_pos, n_freq, 2, 4)
-    np.matmul(T, Hf, out=He[..., :4, :])  # H_seat = T H_floor
+    np.matmul(T[..., :2, :], Hf, out=He[..., :2, :])  # H_seat = T H_floor, seat_z and seat_y
     d = np.diagonal(B, axis1=-2, axis2=-1)  # (n_freq, 4) the direction spectra, m^2/Hz
-    P = ((He.real ** 2 + He.imag ** 2) @ d[:, :, None])[..., 0]  # (b, n_pos, n_freq, 6) m^2/Hz
-    arr = metric_arrays(f_key, _OUTPUTS, He.reshape((b * n,) + He.shape[-3:]), B,
-                        P.reshape((b * n,) + P.shape[-2:]), factor_set, "fdp")
-    return {m: getattr(arr, m).reshape(b, n) for m in POSITION_METRICS}
+    P = ((He.real ** 2 + He.imag ** 2) @ d[:, :, None])[..., 0]  # (b, n_pos, n_freq, 4) m^2/Hz
+    # the position metrics only (no transmissibility cross-spectra, bands or exposure:
+    # the metrics kernel's own operations for these, ridecore._evaluate._kernel)
+    arr = position_metric_arrays(f_key, _MAP_OUTPUTS, P.reshape((b * n,) + P.shape[-2:]), factor_set)
+    return {m: arr[m].reshape(b, n) for m in POSITION_METRICS}
 
 
 def _floor_rows(design, model, pos, ov) -> list:

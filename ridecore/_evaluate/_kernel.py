@@ -25,7 +25,7 @@ from .._response import is_diagonal
 from ._grid import TRANSMISSIBILITY_RANGE_HZ, band_weights, frequency_grid, quadrature, refined_peaks
 from ._spectra import _layout
 
-__all__ = ["MetricArrays", "metric_arrays"]
+__all__ = ["MetricArrays", "metric_arrays", "position_metric_arrays"]
 
 
 @functools.lru_cache(maxsize=64)
@@ -191,6 +191,44 @@ def metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary, *,
         # EN 12299 N_MV without the longitudinal axis (a_wd_x = 0: no longitudinal carbody DoF)
         n_mv=n_mv, sigma=sigma, en12299=en,
     )
+
+
+def position_metric_arrays(f_key, outputs, P, factor_set) -> dict[str, np.ndarray]:
+    """The per-position metrics only (ridecore._positions.POSITION_METRICS: a_wz, a_wy,
+    a_v, sperling_z, sperling_y, n_mv) of B designs from their displacement PSDs P
+    (B, n_freq, n_out), m^2/Hz.
+
+    The operations of :func:`metric_arrays` for these metrics, in the same order on
+    the same operands, so the values are its own; what a map never reads is not
+    formed: the transmissibility cross-spectra and peaks (no responses He needed),
+    bands, exposure boundaries, deflections, and on a filters basis the P50
+    percentiles (N_MV reads the P95 of each axis; every (design, probability) pair
+    of the quantile search converges on its own, so P95 alone is the same number)."""
+    Q = quadrature(f_key)
+    col = _layout(tuple(outputs)).col
+    w4 = Q.w4
+    Gz, Gy = w4 * P[:, :, col["seat_z"]], w4 * P[:, :, col["seat_y"]]
+    Gfz, Gfy = w4 * P[:, :, col["floor_z"]], w4 * P[:, :, col["floor_y"]]
+    a_wz = np.sqrt(Gz @ Q.wq["Wk"])
+    a_wy = np.sqrt(Gy @ Q.wq["Wd"])
+    a_v = np.atleast_1d(iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, factor_set))
+    if Q.band_limiting == "filters":
+        lam_y = iso2631.block_mean_square_eigenvalues(Q.f, Q.full, Gfy * Q.w2["Wd"])
+        lam_z = iso2631.block_mean_square_eigenvalues(Q.f, Q.full, Gfz * Q.w2["Wb_en12299"])
+        p95 = _EN_P[1:]
+        py = np.sqrt(iso2631.quadratic_form_quantile(p95, lam_y))[..., 0]
+        pz = np.sqrt(iso2631.quadratic_form_quantile(p95, lam_z))[..., 0]
+        n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, py, pz))
+    else:
+        a_wb = np.sqrt(Gfz @ Q.wq["Wb_en12299"])
+        a_wd_y = np.sqrt(Gfy @ Q.wq["Wd"])
+        n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
+    return {
+        "a_wz": a_wz, "a_wy": a_wy, "a_v": a_v,
+        "sperling_z": iso2631.sperling_from_mean_square(Gfz @ _sperling_weights_cached(f_key, "z")),
+        "sperling_y": iso2631.sperling_from_mean_square(Gfy @ _sperling_weights_cached(f_key, "y")),
+        "n_mv": n_mv,
+    }
 
 
 #: the block r.m.s. probabilities the EN 12299 indices read: P50 (N_VD) and P95
