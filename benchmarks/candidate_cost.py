@@ -13,10 +13,13 @@ round, the run's optimum a_v and the reported hunting speeds.
 
 One candidate is what the trust region sends: ``Problem.model_function()`` of the
 ``suspension`` preset on one row (the objective's metrics, the design checks
-``check.*`` and the hunting constraint).  One evaluation is ``ridecore.evaluate`` of
-the same design at the objective's speed.  Both on one BLAS thread, process time,
+``check.*`` and the hunting constraint).  The unit is one engine evaluation (below);
+``ridecore.evaluate`` (one call of the same design, the full RideMetrics with the
+EN 12299 period law) is timed too.  Both on one BLAS thread, process time,
 interleaved candidate by candidate (the VM's speed drifts; only ratios taken in this
-process are meaningful), best of --repeat per candidate, then summed.  Also timed,
+process are meaningful), best of --repeat per candidate, then summed; the unit, one
+engine evaluation, is the per-design time of a 16-row chunk of fresh random designs
+(``evaluate_rows``, the batch engine's rate, as --run).  Also timed,
 the same way, the pieces of a candidate: the metrics alone, the checks alone
 (``check_arrays``), and the hunting column alone with the candidates' search and with
 ride run's whole search to the problem's window end (the search before issue 25).
@@ -145,8 +148,17 @@ def main(argv=None) -> int:
     def design(x):
         return p.base.with_overrides(dict(zip(p.names, map(float, x))))
 
+    unit_fn = RideFunction(p.base, p.names, ("a_v",))
+    chunks = p.to_x(np.random.default_rng(7).random((16 * len(X) * args.repeat + 16, p.dim)))
+    pos = {"k": 0}
+
+    def chunk(_x):  # one engine evaluation: a fresh 16-row chunk, timed whole (divided below)
+        k = pos["k"] = (pos["k"] + 16) % (chunks.shape[0] - 16)
+        unit_fn(chunks[k:k + 16])
+
     parts = {
-        "evaluation (ridecore.evaluate)": lambda x: ridecore.evaluate(design(x), speed_kmh=speed),
+        "evaluation (16-row chunk, per design)": chunk,
+        "ridecore.evaluate (one call, the default basis)": lambda x: ridecore.evaluate(design(x), speed_kmh=speed),
         "candidate (model_function, one row)": lambda x: fn(x[None]),
         "  metrics alone": lambda x: metrics(x[None]),
         "  checks alone (check_arrays)": lambda x: check_arrays(design(x), None, speed,
@@ -168,7 +180,8 @@ def main(argv=None) -> int:
                     best[k] = min(best[k], time.process_time() - t0)
             for k in parts:
                 t[k] += best[k]
-    e = t["evaluation (ridecore.evaluate)"]
+    t["evaluation (16-row chunk, per design)"] /= 16
+    e = t["evaluation (16-row chunk, per design)"]
     src = args.history or f"{len(X)} uniform points in the box"
     print(f"suspension preset, candidates: {src}; one BLAS thread, process time, best of {args.repeat}, interleaved")
     print(f"hunting search: candidates {fn.hunting}; before {old}")

@@ -13,7 +13,8 @@ is 10 % past it):
   chosen stages of ``W_stage / (n_stage k_stage)`` (see :data:`STAGES`);
 - hunting: ``g = v_crit / (v_op + margin) - 1`` with v_crit from ridecore's
   one hunting search (:func:`ridecore.hunting_speeds`, batched; the window and
-  tolerance of :func:`ridecore.hunting_speed`, so the same speed as ``ride run``);
+  tolerance of :func:`ridecore.hunting_speed`, so the same speed as ``ride run``),
+  for a candidate stopped at v_op + margin + tol: v_crit = min(the speed, that stop);
 - linear: ``g = (sum_i a_i x_i - b) / scale`` for ``A x >= b`` in SI;
 - curving (the design checks of ridecore: quasi-static under the cant deficiency, the
   vehicle under gravity): ``g = 1 - v / limit`` for the carbody's lateral displacement
@@ -202,10 +203,14 @@ class HuntingConstraint:
     batched over the candidates) on the speed grid and to the tolerance of
     ``ridecore.engine.HuntingSearch``'s defaults, those of
     :func:`ridecore.hunting_speed` and ``ride run``; only its end is nearer: the
-    first grid speed at or above required + span_kmh.  So wherever the optimiser
-    reports a hunting speed below that end it is, bit for bit, the one ``ride
-    run`` reports; a design stable to the end gets v_crit = v_max_kmh, a lower
-    bound (the margin saturates there, which leaves the verdict unchanged).
+    first grid speed at or above required + span_kmh (:attr:`search`).  An
+    optimiser's candidates run that search stopped at required + tol_kmh
+    (:attr:`candidate_search`, issue 25): below the stop their hunting speed is, bit
+    for bit, the one ``ride run`` reports; a design stable up to the stop gets
+    v_crit = stop_kmh, a lower bound (the margin saturates at tol / required, which
+    leaves the verdict unchanged).  The reported baseline and optimum get ride
+    run's whole search (optimise/_cli.py); a Pareto front's and a robust table's
+    rows the whole :attr:`search`.
     """
 
     operating_kmh: float
