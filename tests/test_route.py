@@ -347,8 +347,14 @@ def test_strict_schema(tmp_path, body, match):
 
 def test_physically_impossible_or_unfit_routes_are_refused(tmp_path, design):
     big_cant = _curve_route(tmp_path, h=0.3)
-    with pytest.raises(ParameterError, match=r"cant_m: expected at most 0.245 m .* got 0.3 m"):
+    # the line's cant limit first (EN 13803's 0.18 m scaled to the 1.75 m spacing), the
+    # small-angle limit of the curving model where a file allows more (issue 27)
+    with pytest.raises(ParameterError, match=r"cant_m: expected at most 0.21 m \(cant_max_m .* got 0.3 m"):
         route_inputs(big_cant, design, fs_hz=200.0)
+    import dataclasses
+    lax = dataclasses.replace(big_cant, limits=(("cant_max_m", 0.5), ("cant_deficiency_max_m", 1.0)))
+    with pytest.raises(ParameterError, match=r"cant_m: expected at most 0.245 m .*small-angle.* got 0.3 m"):
+        route_inputs(lax, design, fs_hz=200.0)
     short = read_route(_write(tmp_path, """
 [[section]]
 kind = "tangent"

@@ -31,6 +31,7 @@ from .._figures import apply_basis_arguments
 from .._outputs import json_text, new_run_dir, write_csv, write_json
 from .._validation import ParameterError, RideCoreError
 from ..track import NO_IRREGULARITY, load_route, spectrum_from_trc
+from ..track._route_limits import check_route
 
 __all__ = ["run_route", "route_sections", "ROUTE_WEIGHTING"]
 
@@ -68,6 +69,7 @@ def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False)
     """
     from ._run import iso2631_4_assessment
 
+    limits = check_route(route, design)  # the validator ride simulate --route shares
     cache: dict = {}
     rows, ms = [], []
     factor_set = None
@@ -110,7 +112,8 @@ def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False)
         total["iso2631_4_a_v_m_s2"] = {
             p: math.sqrt(float(w @ np.array([r["iso2631_4_a_v_m_s2"][p] ** 2 for r in rows])))
             for p in iso2631.ISO2631_4_POSITIONS}
-    return {"sections": rows, "route_values": total, "axis_factors": factor_set or design.settings.axis_factors}
+    return {"sections": rows, "route_values": total, "axis_factors": factor_set or design.settings.axis_factors,
+            "limits": limits.to_dict()}
 
 
 def run_route(args, figs) -> int:

@@ -35,6 +35,7 @@ from .._validation import ParameterError
 from ..timedomain import metric_band_hz, simulate_route, weighted_record
 from ..timedomain._route import check_events_resolved
 from ..track import load_route
+from ..track._route_limits import check_route
 
 __all__ = ["run_route"]
 
@@ -50,6 +51,19 @@ GUARD_S = 0.05
 #: 80 km/h: the second section's a_wy was +3 to +12 % high over the whole section,
 #: within -4 to +1 % (its statistical scatter) from 5 s on
 SETTLE_S = 5.0
+#: bound on the low-passed floor lateral acceleration (quasi-static curving plus the dynamic
+#: part, P_CT's low-pass), m/s²: an assumption, the quasi-static lateral acceleration a
+#: tilting train runs at its cant-deficiency limit; beyond it EN 12299's P_CT law
+#: (fitted to conventional and tilting runs) and the linear creep contact are extrapolated
+LATERAL_ACC_BOUND_M_S2 = 2.0
+#: the mass-centre height above the rails for the quasi-static wheel unloading, m (an
+#: assumption: a passenger coach's, 1.5-2.0 m; the design has no such parameter)
+MASS_CENTRE_HEIGHT_M = 1.8
+#: wheel unloading ΔQ/Q0 flagged beyond this (EN 14363 [R]: 0.6); the linear contact
+#: is lost at 1 (the wheel lifts)
+WHEEL_UNLOADING_LIMIT = 0.6
+#: percentages of passengers are clipped here, with a flag
+PCT_MAX = 100.0
 #: half-width (s of travel) of the window around a discrete event for P_DE (an assumption: the
 #: carbody's response to a joint or switch decays within ~2 s, its lowest modes being ~1 Hz)
 EVENT_WINDOW_S = 2.0
@@ -66,6 +80,7 @@ def run_route(args, design, seed: int, figs) -> int:
     """Run ``design`` along ``args.route``; write route.csv, route.json; print the tables."""
     _check_exclusive(args)
     route = load_route(args.route)
+    limits = check_route(route, design)  # the validator ride run --route shares
     check_events_resolved(route, args.fs, "--fs")  # before the note and the run
     print(f"ride simulate: {design.name} along route {route.path or args.route} "
           f"({route.length_m / 1000:.2f} km, {len(route.sections)} sections), seed {seed}", file=sys.stderr)
@@ -118,7 +133,7 @@ def run_route(args, design, seed: int, figs) -> int:
         mean = float(np.mean(lat[m]))
         events.append({"name": e.name, "kind": e.kind, "chainage_m": e.chainage_m,
                        "lat_acc_p2p_m_s2": p2p, "lat_acc_mean_m_s2": mean,
-                       "p_de_standing_pct": float(iso2631.discrete_event_comfort(p2p, mean))})
+                       **_shares({"standing": iso2631.discrete_event_comfort(p2p, mean)}, "p_de")})
     # ISO 2631-1:1997 6.2.1, 6.3.3: is the basic r.m.s. method enough on this route?
     iso = {}
     for ch, a in seat.items():
@@ -127,12 +142,16 @@ def run_route(args, design, seed: int, figs) -> int:
                    "vdv_m_s1_75": float(b.vdv), "vdv_ratio": float(b.vdv_ratio),
                    "basic_method_sufficient": bool(b.basic_method_sufficient)}
     iso4 = _iso2631_4_record(res, lat, seat["seat_y"] if iso2631.ISO2631_4_WEIGHTING["y"] == "Wd" else None, fs)
+    valid = validity(res, route, design, limits)
+    valid["percentages_clipped"] = {"flag": bool(any(t["p_ct_clipped"] for t in transitions)
+                                                 or any(e["p_de_clipped"] for e in events)),
+                                    "note": f"P_CT / P_DE above {PCT_MAX:g} % reported as {PCT_MAX:g} %"}
     ccy = iso2631.continuous_comfort(wy, fs)
     ccz = iso2631.continuous_comfort(wz, fs)
     doc = {
         "design": design.name, "route": str(route.path or args.route), "length_m": route.length_m,
         "fs_hz": fs, "seed": seed, "sections": sections, "transitions": transitions, "events": events,
-        "iso2631_beyond_basic": iso, "iso2631_4": iso4,
+        "iso2631_beyond_basic": iso, "iso2631_4": iso4, "validity": valid,
         "c_cy_p95_m_s2": float(ccy.c_c95), "c_cz_p95_m_s2": float(ccz.c_c95),
         "pct_filter": {"lowpass_hz": iso2631.PCT_LOWPASS_HZ, "order": iso2631.PCT_LOWPASS_ORDER,
                        "zero_phase": True, "jerk_s": iso2631.PCT_JERK_S},
@@ -172,12 +191,14 @@ def run_route(args, design, seed: int, figs) -> int:
             q = t["quasi_static"]
             print(f"  section {t['section']} {t['where']:5s} {t['start_m']:8.0f}-{t['end_m']:.0f} m: "
                   f"seated {t['p_ct_seated_pct']:5.1f} %, standing {t['p_ct_standing_pct']:5.1f} % "
-                  f"(quasi-static {q['p_ct_seated_pct']:.1f} / {q['p_ct_standing_pct']:.1f} %)")
+                  f"(quasi-static {q['p_ct_seated_pct']:.1f} / {q['p_ct_standing_pct']:.1f} %)"
+                  + (" [clipped at 100 %: the law extrapolated]" if t["p_ct_clipped"] or q["p_ct_clipped"] else ""))
     if events:
         print("discrete events, EN 12299 P_DE (standing, % declaring discomfort):")
         for e in events:
             print(f"  {e['name'][:20]:20s} {e['kind']:7s} at {e['chainage_m']:7.0f} m: floor lateral "
-                  f"{e['lat_acc_p2p_m_s2']:.3f} m/s^2 peak to peak, P_DE {e['p_de_standing_pct']:5.1f} %")
+                  f"{e['lat_acc_p2p_m_s2']:.3f} m/s^2 peak to peak, P_DE {e['p_de_standing_pct']:5.1f} %"
+                  + (" [clipped at 100 %]" if e["p_de_clipped"] else ""))
     print("ISO 2631-1 beyond the basic method (the whole route):")
     for ch, b in iso.items():
         verdict = "enough" if b["basic_method_sufficient"] else "NOT enough"
@@ -193,6 +214,9 @@ def run_route(args, design, seed: int, figs) -> int:
     print(f"continuous comfort P95: C_Cy {doc['c_cy_p95_m_s2']:.3f}, C_Cz {doc['c_cz_p95_m_s2']:.3f} m/s^2")
     for n in doc["notes"]:
         print(f"  note: {n}")
+    for k, v in valid.items():
+        if isinstance(v, dict) and v.get("flag"):
+            print(f"ride: warning: outside the linear model's validity: {k}: {_flag_text(k, v)}", file=sys.stderr)
     fig = f", {doc['figure']}" if "figure" in doc else ""
     print(f"written: {out}/ (route.csv every {step / fs * 1e3:g} ms, route.json{fig})")
     return 0
@@ -266,15 +290,88 @@ def transition_comfort(res, route) -> list[dict]:
         out.append({
             "section": t.section, "where": t.where, "start_m": t.start_m, "end_m": t.end_m,
             "lat_acc_max_m_s2": acc, "lat_jerk_max_m_s3": jk, "roll_rate_max_rad_s": roll,
-            "p_ct_seated_pct": float(iso2631.curve_transition_comfort(acc, jk, roll, "seated")),
-            "p_ct_standing_pct": float(iso2631.curve_transition_comfort(acc, jk, roll, "standing")),
+            **_shares({p: iso2631.curve_transition_comfort(acc, jk, roll, p) for p in ("seated", "standing")}),
             "quasi_static": {
                 "lat_acc_max_m_s2": qacc, "lat_jerk_max_m_s3": qjk, "roll_rate_max_rad_s": qroll,
-                "p_ct_seated_pct": float(iso2631.curve_transition_comfort(qacc, qjk, qroll, "seated")),
-                "p_ct_standing_pct": float(iso2631.curve_transition_comfort(qacc, qjk, qroll, "standing")),
+                **_shares({p: iso2631.curve_transition_comfort(qacc, qjk, qroll, p)
+                           for p in ("seated", "standing")}),
             },
         })
     return out
+
+
+def _flag_text(key: str, v: dict) -> str:
+    if key == "bump_stops":
+        h = v["hits"][0]
+        return (f"{len(v['hits'])} stop(s) reached, first {h['element']} at {h['first_chainage_m']:.0f} m "
+                f"({h['max_compression_m'] * 1e3:.1f} mm against a {h['clearance_m'] * 1e3:.1f} mm clearance)")
+    if key == "wheel_unloading":
+        return f"dQ/Q0 {v['dq_q0_max']:.2f} beyond {v['limit']:g} ({v['note']})"
+    if key == "lateral_acceleration":
+        return f"floor lateral {v['peak_m_s2']:.2f} m/s^2 beyond {v['bound_m_s2']:g} m/s^2 ({v['note']})"
+    return v.get("note", "")
+
+
+def _shares(values: dict, key: str = "p_ct") -> dict:
+    """{key_POSTURE_pct: share clipped at PCT_MAX %, key_clipped: whether any was}: a share of
+    passengers above 100 % is the law extrapolated (the flag says so), never reported."""
+    out, clipped = {}, False
+    for posture, p in values.items():
+        p = float(p)
+        clipped |= p > PCT_MAX
+        out[f"{key}_{posture}_pct"] = min(p, PCT_MAX)
+    out[f"{key}_clipped"] = bool(clipped)
+    return out
+
+
+def validity(res, route, design, limits) -> dict:
+    """What the linear model cannot honour on this run, one entry each with ``flag``
+    (True: the result is outside the model's validity) and the figures behind it:
+    bump stops reached (the linear run's working-space elongations past the clearances;
+    the quasi-static curving's share of the elongations is not in the record), wheel
+    unloading (ΔQ/Q0: quasi-static curving, :func:`wheel_unloading_quasi_static` at
+    MASS_CENTRE_HEIGHT_M, plus the primary springs' dynamic force k_56_z e over the
+    static wheel load), the low-passed floor lateral acceleration beyond
+    LATERAL_ACC_BOUND_M_S2, and the percentages clipped at 100 %."""
+    from .._model import build_model
+    from .._stages import GRAVITY, STAGES
+    from ..timedomain._piecewise import bump_stops
+    from ..track._route_limits import wheel_unloading_quasi_static
+
+    model = build_model(design, speed_kmh=route.sections[0].speed_kmh)
+    stops = [s for s in bump_stops(model) if s.element in res.outputs]
+    hit = []
+    for s in stops:
+        e = res.signal(s.element)
+        if np.any(e < -s.clearance_m):
+            hit.append({"element": s.element, "clearance_m": s.clearance_m,
+                        "max_compression_m": float(-e.min()),
+                        "first_chainage_m": float(res.chainage_m[np.argmax(e < -s.clearance_m)])})
+    p = design.values()
+    q0 = STAGES["primary"].load_n(p) + 0.5 * GRAVITY * p["m_6"]  # static wheel load, N
+    inp = res.inputs
+    dq_qs = wheel_unloading_quasi_static(np.max(np.abs(inp.a_nc_m_s2)), inp.roll_coefficient,
+                                         inp.contact_spacing_m, MASS_CENTRE_HEIGHT_M)
+    prim = [n for n in res.outputs if n.startswith("primary_z")]
+    dq_dyn = (float(max(np.max(res.signal(n)) for n in prim)) * p["k_56_z"] / q0) if prim else 0.0
+    dq = dq_qs + max(dq_dyn, 0.0)
+    lat = res.floor_lateral_m_s2 if res.floor_lateral_m_s2 is not None else res.a_y_qs_m_s2
+    lat_pk = float(np.max(np.abs(iso2631.pct_lowpass(lat, res.fs_hz))))
+    return {
+        "limits": limits.to_dict(),
+        "bump_stops": {"flag": bool(hit), "hits": hit,
+                       "note": "linear run's working-space elongations against the clearances; the quasi-static "
+                               "curving's share is not in the record"},
+        "wheel_unloading": {"flag": bool(dq > WHEEL_UNLOADING_LIMIT), "dq_q0_max": dq,
+                            "quasi_static": dq_qs, "dynamic_primary": dq_dyn, "limit": WHEEL_UNLOADING_LIMIT,
+                            "mass_centre_height_m": MASS_CENTRE_HEIGHT_M,
+                            "note": "EN 14363 limit 0.6 [R]; the contact is lost at 1 (mass-centre height an "
+                                    "assumption)"},
+        "lateral_acceleration": {"flag": bool(lat_pk > LATERAL_ACC_BOUND_M_S2), "peak_m_s2": lat_pk,
+                                 "bound_m_s2": LATERAL_ACC_BOUND_M_S2,
+                                 "note": f"floor lateral low-passed at {iso2631.PCT_LOWPASS_HZ:g} Hz; the bound an "
+                                         "assumption"},
+    }
 
 
 def _band_rms(records: dict, fs: float, band: tuple[float, float]) -> dict:

@@ -81,6 +81,7 @@ from .._stages import GRAVITY
 from .._validation import ParameterError, as_rng, check_choice, check_positive
 from ..track import input_names, wheelset_lags
 from ..track._route import EVENT_MIN_SAMPLES, NO_IRREGULARITY, Route, load_route
+from ..track._route_limits import MAX_CANT_ANGLE, check_route
 from ._realisation import AMPLITUDES, DEFAULT_FS_HZ, TrackRealisation, track_realisation
 from ._simulate import (
     DEFAULT_ACCELERATIONS,
@@ -110,8 +111,8 @@ __all__ = [
 BLEND_M = 20.0
 #: largest cant angle h/s, rad: the small-angle form V²κ − g h/s departs from the exact
 #: V²κ cos φ − g sin φ by 1 − cos φ, 1 % at 0.14 rad (0.245 m of cant on broad gauge,
-#: above the 0.185 m any broad- or standard-gauge line allows)
-MAX_CANT_ANGLE = 0.14
+#: above the 0.185 m any broad- or standard-gauge line allows); checked, with the line's
+#: cant, cant-deficiency and cant-excess limits, by ridecore.track._route_limits
 #: extra doubles held per sample by a route run beyond :func:`record_bytes`: chainage,
 #: time, speed, section index, the quasi-static terms, the input derivatives and the
 #: cross-fade work arrays (an upper bound, counted as outputs of the estimate)
@@ -262,8 +263,9 @@ def _stepped(e, s, fs: float) -> str:
     return ", the samples can step over it" if e.length_m / s.speed_m_s * fs < 2.0 else ""
 
 
-def _check_route(route: Route, fs: float, b0: float, design_name: str) -> None:
+def _check_route(route: Route, fs: float, design) -> None:
     where = f"route {route.name}"
+    check_route(route, design)  # the one validator of ride run --route and ride simulate --route
     check_events_resolved(route, fs)
     for s in route.sections:
         n = s.length_m / s.speed_m_s * fs
@@ -272,12 +274,6 @@ def _check_route(route: Route, fs: float, b0: float, design_name: str) -> None:
                 f"{where}, section {s.index + 1} ({s.name}): length_m: expected a section of at "
                 f"least 64 samples at {fs:g} Hz, got {s.length_m:g} m at {s.speed_kmh:g} km/h "
                 f"({n:.0f} samples)")
-        if s.cant_m / (2.0 * b0) > MAX_CANT_ANGLE:
-            raise ParameterError(
-                f"{where}, section {s.index + 1} ({s.name}): cant_m: expected at most "
-                f"{MAX_CANT_ANGLE * 2 * b0:.3g} m (cant angle {MAX_CANT_ANGLE} rad over the "
-                f"{2 * b0:g} m contact spacing of design {design_name}, the small-angle limit), "
-                f"got {s.cant_m:g} m")
 
 
 def _models(design, route: Route) -> dict:
@@ -302,7 +298,7 @@ def route_inputs(route, design, fs_hz: float = DEFAULT_FS_HZ, seed=None, *,
     models = _models_by_speed or _models(design, route)
     m0 = model or next(iter(models.values()))
     b0 = float(design.values()["b_0"])
-    _check_route(route, fs, b0, design.name)
+    _check_route(route, fs, design)
     sec = route.sections
     t_in = np.concatenate([[0.0], np.cumsum([s.length_m / s.speed_m_s for s in sec])])
     bounds = np.rint(t_in * fs).astype(np.int64)
@@ -483,6 +479,7 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
     if not isinstance(route, Route):
         route = load_route(route)
     check_choice(method, "method", ("auto", "modal", "dense"))
+    check_route(route, design)  # before the models are built
     models = _models(design, route)
     m0 = next(iter(models.values()))
     acc = tuple(accelerations)

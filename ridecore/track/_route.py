@@ -55,6 +55,7 @@ from .._validation import (
     check_table,
     check_text,
 )
+from ._route_limits import LIMIT_KEYS
 from ._spectra import TRACK_SPECTRA
 from ._trc import TrcProfile, read_trc
 
@@ -89,7 +90,7 @@ SIDES = ("left", "right")
 NO_IRREGULARITY = "none"
 
 ROUTE_KEYS = ("route", "section", "event")
-ROUTE_TABLE_KEYS = ("name", "description", "source", "track", "trc")
+ROUTE_TABLE_KEYS = ("name", "description", "source", "track", "trc", *LIMIT_KEYS)
 _SECTION_COMMON = ("kind", "name", "length_m", "speed_kmh", "track", "trc")
 SECTION_KEYS = {
     "tangent": _SECTION_COMMON,
@@ -219,6 +220,8 @@ class Route:
     sections: tuple[RouteSection, ...]
     events: tuple[RouteEvent, ...] = ()
     path: str | None = None
+    #: the line's own limits the file sets in [route] (ridecore.track._route_limits), m
+    limits: tuple = ()
 
     @property
     def length_m(self) -> float:
@@ -414,6 +417,8 @@ def route_from_tables(data: dict, where: str = "route", folder: Path | None = No
     if "track" in head and "trc" in head:
         raise ParameterError(f"{where}: [route]: expected one of 'track' and 'trc', got both")
     default = next(((k, head[k]) for k in ("track", "trc") if k in head), None)
+    limits = tuple((k, _number(head, k, f"{where}: [route]", "m", positive=True))
+                   for k in LIMIT_KEYS if k in head)
     raw = data.get("section")
     if not isinstance(raw, list) or not raw:
         raise ParameterError(f"{where}: expected at least one [[section]] table, got "
@@ -429,7 +434,7 @@ def route_from_tables(data: dict, where: str = "route", folder: Path | None = No
     events = sorted((_event(r, i, where, start) for i, r in enumerate(raw_e)),
                     key=lambda e: e.chainage_m)
     return Route(name=name, description=description, sections=tuple(sections),
-                 events=tuple(events), path=path)
+                 events=tuple(events), path=path, limits=limits)
 
 
 def read_route(path) -> Route:
