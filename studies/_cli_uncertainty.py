@@ -94,7 +94,7 @@ def run(args) -> int:
         folder = find_run_dir(scatter, key, args.out)
         print(f"ride: resuming {folder}", file=sys.stderr)
     else:
-        _precheck(scatter, n, args, jobs)
+        _precheck(scatter, n, args, jobs, seed)
         folder = new_run_dir(args.out, "uncertainty", scatter.label, design=design)
     result = propagate(scatter, n=n, seed=seed, method=args.method, run_dir=folder, n_jobs=jobs,
                        backend=backend, scheduler=args.scheduler, progress=True, degree=args.degree,
@@ -113,24 +113,17 @@ def run(args) -> int:
     return 0
 
 
-def _precheck(scatter, n, args, jobs) -> None:
+def _precheck(scatter, n, args, jobs, seed) -> None:
     """The work checks of propagate, before the run folder exists (a refused run leaves none)."""
     from ._precheck import check_work, estimate_work
-    from ._uncertainty import _ot, check_pce_degree, pce_degree
+    from ._uncertainty import check_pce_plan
 
     d = scatter.dimension
     rows = n + (0 if args.salib is None else args.salib * (d + 2))
     check_work(estimate_work(None, d, len(scatter.outputs), n_jobs=jobs, rows=rows),
                f"uncertainty {scatter.label}", max_evaluations=args.max_evaluations, out=args.out)
     if args.method == "pce":
-        if len(scatter.tracks) > 1:
-            raise ParameterError(f"--method pce: expected one track spectrum (a discrete mix has no "
-                                 f"polynomial chaos here), got a mix of {len(scatter.tracks)}; use --method qmc")
-        _ot()
-        if args.degree is None:
-            pce_degree(len(scatter.marginals), n)
-        else:
-            check_pce_degree(len(scatter.marginals), n, args.degree)
+        check_pce_plan(scatter, n, seed, args.degree)
 
 
 def _f(v) -> str:
@@ -159,16 +152,30 @@ def format_table(r: UncertaintyResult) -> str:
             lines.append(f"P({o} > 1) = {e['probability']:.3f} [{e['lower']:.3f}, {e['upper']:.3f}]")
     if r.pce is not None:
         lines += ["", f"polynomial chaos: degree {r.pce.degree}, {r.pce.terms} terms, {r.pce.rows} rows"]
-        for o in sc.outputs:
-            lines.append(f"  {o}: mean {_f(r.pce.mean[o])}, std {_f(r.pce.std[o])}, leave-one-out Q2 "
-                         f"{_f(r.pce.q2_loo[o])}; ST " + ", ".join(
-                             f"{k} {v:.3f}" for k, v in sorted(r.pce.ST[o].items(), key=lambda kv: -kv[1])))
+        lines += [_pce_line(r.pce, o) for o in sc.outputs]
+    for track, pce in (r.pce_by_track or {}).items():
+        lines += ["", f"polynomial chaos on track {track} (its {pce.rows} rows; conditional on the track): "
+                  f"degree {pce.degree}, {pce.terms} terms"]
+        lines += [_pce_line(pce, o) for o in sc.outputs]
     if r.salib is not None:
         lines.append("SALib Sobol' ST: " + "; ".join(
             f"{o}: " + ", ".join(f"{p.parameter} {p.value('ST'):.3f}" for p in ix.ranked())
             for o, ix in r.salib.items()))
     lines.append(r.summary())
     return "\n".join(lines)
+
+
+def _pce_line(pce, o: str) -> str:
+    """One output of a chaos: its moments beside the sample's, Q2, ST, and its fit verdict."""
+    from ._uncertainty import PCE_Q2_FLAG, PCE_Q2_REFUSE
+
+    v = pce.verdict.get(o, "fits")
+    mark = {"fits": "", "poor": f"  [POOR FIT: Q2 below {PCE_Q2_FLAG:g}, unreliable]",
+            "refused": f"  [NO FIT: Q2 below {PCE_Q2_REFUSE:g}, refused]"}[v]
+    st = "-" if v == "refused" else ", ".join(
+        f"{k} {x:.3f}" for k, x in sorted(pce.ST[o].items(), key=lambda kv: -kv[1]))
+    return (f"  {o}: mean {_f(pce.mean[o])}, std {_f(pce.std[o])} (sample {_f(pce.sample_mean[o])}, "
+            f"{_f(pce.sample_std[o])}), leave-one-out Q2 {_f(pce.q2_loo[o])}; ST {st}{mark}")
 
 
 def _pct(v) -> str:
@@ -216,7 +223,13 @@ def write_reports(r: UncertaintyResult, folder: Path, *, figures=True) -> list[P
                             _c(sal.value("S1")) if sal else "", _c(sal.conf("S1")) if sal else "",
                             _c(sal.value("ST")) if sal else "", _c(sal.conf("ST")) if sal else ""))
         files.append(write_csv(folder / "indices.csv", ["output", "input", "pce_S1", "pce_ST", "salib_S1",
-                                                         "salib_S1_conf", "salib_ST", "salib_ST_conf"], idx))
+                                                         "salib_S1_conf", "salib_ST", "salib_ST_conf", "pce_fit"],
+                               [row + ((r.pce.verdict.get(row[0], "") if r.pce is not None else ""),) for row in idx]))
+    if r.pce_by_track:
+        idx = [(o, name, track, _c(p.S1[o][name]), _c(p.ST[o][name]), _c(p.q2_loo[o]), p.verdict[o])
+               for track, p in r.pce_by_track.items() for o in sc.outputs for name in p.names]
+        files.append(write_csv(folder / "indices_by_track.csv",
+                               ["output", "input", "track", "pce_S1", "pce_ST", "q2_loo", "pce_fit"], idx))
     if figures is not None and figures is not False:  # a FigureOptions (format, dpi), or True: the defaults
         opts = None if figures is True else figures
         ext = "png" if opts is None else opts.format

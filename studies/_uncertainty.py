@@ -25,7 +25,11 @@ unstable at the speed, is counted and left out):
   rows, Hermite germs for normal and lognormal inputs, Legendre for uniform ones,
   total degree p the largest with at most n/2 terms) gives mean, std and the
   Sobol' indices S1, ST of every continuous input; docs/UNCERTAINTY.md says why
-  OpenTURNS and not chaospy.
+  OpenTURNS and not chaospy.  A track mix (a discrete input, which a chaos in
+  continuous germs cannot hold) gets one chaos per track spectrum on that spectrum's
+  own rows (``pce_by_track``: moments and indices conditional on the track).  Every
+  chaos states its leave-one-out Q2: below PCE_Q2_FLAG (0.5) it is flagged, below
+  PCE_Q2_REFUSE (0) its moments and indices are refused, the sample's own beside.
 - optionally SALib's Saltelli/Jansen S1, ST from their own sample (``salib_n``
   base rows) through the same engine, beside the PCE's.
 """
@@ -56,8 +60,8 @@ from ._run import STORE_NAME, check_record
 
 __all__ = ["ScatterFunction", "UncertaintyResult", "OutputStats", "Percentile", "PceResult",
            "propagate", "unit_sample", "describe", "comfort_exceedance", "exceedance",
-           "fit_pce", "pce_degree", "check_pce_degree", "METHODS", "MIN_ROWS", "PERCENTILES",
-           "CONF_LEVEL", "SALIB_STORE"]
+           "fit_pce", "pce_degree", "check_pce_degree", "check_pce_plan", "METHODS", "MIN_ROWS", "PERCENTILES",
+           "CONF_LEVEL", "SALIB_STORE", "PCE_Q2_FLAG", "PCE_Q2_REFUSE"]
 
 METHODS = ("qmc", "pce")
 #: the percentiles reported, %
@@ -71,6 +75,14 @@ PCE_OVERSAMPLING = 2
 #: tolerances of a scatter file: degree 2-4 fits them; 10 leaves room for Ishigami)
 PCE_MAX_DEGREE = 10
 SALIB_STORE = "salib.jsonl"
+#: leave-one-out Q2 below this: the chaos represents the rows poorly; its moments and
+#: indices are reported with a warning in the result and the table (an assumption: half
+#: the variance unexplained on rows it was not fitted to)
+PCE_Q2_FLAG = 0.5
+#: Q2 below this (worse than the rows' own mean) or not finite (a row of leverage 1):
+#: the chaos does not represent the rows; its moments and indices are refused (None),
+#: the sample's mean and std stand beside
+PCE_Q2_REFUSE = 0.0
 
 
 def _min_rows(conf: float = CONF_LEVEL) -> int:
@@ -252,7 +264,10 @@ def exceedance(y, limit: float = 1.0, conf: float = CONF_LEVEL) -> dict:
 @dataclass(frozen=True)
 class PceResult:
     """Per output: mean, std, S1 and ST per input (``names``); degree, terms and rows
-    of the fit; q2: leave-one-out coefficient of determination per output (1: exact)."""
+    of the fit; q2: leave-one-out coefficient of determination per output (1: exact).
+    verdict per output: "fits" (Q2 >= PCE_Q2_FLAG), "poor" (reported, flagged) or
+    "refused" (Q2 < PCE_Q2_REFUSE or not finite: mean, std, S1, ST are None);
+    sample_mean, sample_std: the same rows' own statistics, beside them."""
 
     names: tuple[str, ...]
     degree: int
@@ -263,11 +278,33 @@ class PceResult:
     S1: dict[str, dict[str, float]]
     ST: dict[str, dict[str, float]]
     q2_loo: dict[str, float | None] = field(default_factory=dict)
+    verdict: dict[str, str] = field(default_factory=dict)
+    sample_mean: dict[str, float] = field(default_factory=dict)
+    sample_std: dict[str, float] = field(default_factory=dict)
+
+    def warnings(self, label: str = "") -> list[str]:
+        """One line per output whose chaos does not fit (module constants)."""
+        out = []
+        for o, v in self.verdict.items():
+            if v == "fits":
+                continue
+            q = self.q2_loo.get(o)
+            q = "not finite (a row of leverage 1)" if q is None else f"{q:.3g}"
+            what = ("its mean, std and Sobol' indices are refused" if v == "refused"
+                    else "its mean, std and Sobol' indices are unreliable")
+            out.append(f"polynomial chaos{label} of {o} (degree {self.degree}, {self.terms} terms, {self.rows} rows): "
+                       f"leave-one-out Q2 {q}, below {PCE_Q2_REFUSE if v == 'refused' else PCE_Q2_FLAG:g}: {what}; "
+                       f"the sample's mean {self.sample_mean[o]:.4g}, std {self.sample_std[o]:.4g}"
+                       + ("; lower --degree or raise --n" if v == "refused" else ""))
+        return out
 
     def to_dict(self) -> dict:
         return {"library": _ot_version(), "names": list(self.names), "degree": self.degree,
                 "terms": self.terms, "rows": self.rows, "mean": self.mean, "std": self.std,
-                "S1": self.S1, "ST": self.ST, "q2_loo": self.q2_loo}
+                "S1": self.S1, "ST": self.ST, "q2_loo": self.q2_loo, "verdict": self.verdict,
+                "q2_thresholds": {"flag": PCE_Q2_FLAG, "refuse": PCE_Q2_REFUSE},
+                "sample_mean": self.sample_mean, "sample_std": self.sample_std,
+                "warnings": self.warnings()}
 
 
 def _ot():
@@ -304,9 +341,31 @@ def check_pce_degree(d: int, rows: int, degree: int, oversampling: int = PCE_OVE
     terms = math.comb(d + int(degree), int(degree))
     if terms * oversampling > rows:
         raise ParameterError(f"--degree: a total degree {degree} in {d} inputs has {terms} terms, which needs "
-                             f"at least {oversampling * terms} rows ({oversampling} per term), got n = {rows}; "
+                             f"at least {oversampling * terms} rows ({oversampling} per term), got {rows} rows; "
                              f"lower --degree (or leave it out: the largest that fits) or raise --n")
     return int(degree)
+
+
+def check_pce_plan(scatter: Scatter, n: int, seed: int, degree: int | None) -> dict[str, int]:
+    """Refuse (ParameterError) a chaos the sample cannot support, before anything is
+    evaluated or any folder made: OpenTURNS present, and per track spectrum (one chaos
+    each for a mix, on its own rows of the n-row sample of ``seed``) enough rows for
+    ``degree`` or for degree 1.  Returns {track: rows}."""
+    _ot()
+    if len(scatter.tracks) == 1:
+        rows = {scatter.tracks[0][0]: n}
+    else:
+        X = scatter.inputs(unit_sample(scatter.dimension, n, seed))
+        tk = X[:, scatter.names.index(TRACK)].astype(int)
+        rows = {name: int(np.count_nonzero(tk == k)) for k, (name, _) in enumerate(scatter.tracks)}
+    d = len(scatter.marginals)
+    for name, r in rows.items():
+        where = "" if len(rows) == 1 else f" (track {name}: {r} of the {n} rows, one chaos per track spectrum)"
+        try:
+            pce_degree(d, r) if degree is None else check_pce_degree(d, r, degree)
+        except ParameterError as err:
+            raise ParameterError(f"{err}{where}") from None
+    return rows
 
 
 def _chaos(ot, marginals, Z, Y, degree):
@@ -343,10 +402,19 @@ def fit_pce(marginals, U, Y, outputs: Sequence[str], degree: int | None = None) 
     # the chaos's accuracy on rows it was not fitted to, not its fit to its own rows
     q2 = np.array(ot.FunctionalChaosValidation(res).computeR2Score())
     r2 = {o: _num(q2[k]) for k, o in enumerate(outputs)}
-    return PceResult(names, p, terms, int(ok.sum()),
-                     {o: float(mean[k]) for k, o in enumerate(outputs)},
-                     {o: float(math.sqrt(max(cov[k, k], 0.0))) for k, o in enumerate(outputs)},
-                     S1, ST, r2)
+    verdict = {o: ("refused" if r2[o] is None or r2[o] < PCE_Q2_REFUSE else
+                   "poor" if r2[o] < PCE_Q2_FLAG else "fits") for o in outputs}
+    mean_d = {o: float(mean[k]) for k, o in enumerate(outputs)}
+    std_d = {o: float(math.sqrt(max(cov[k, k], 0.0))) for k, o in enumerate(outputs)}
+    for o in outputs:  # a chaos that does not represent its rows reports nothing of its own
+        if verdict[o] == "refused":
+            mean_d[o] = std_d[o] = None
+            S1[o] = {n: None for n in names}
+            ST[o] = {n: None for n in names}
+    return PceResult(names, p, terms, int(ok.sum()), mean_d, std_d, S1, ST, r2, verdict,
+                     {o: float(np.mean(Yo[:, k])) for k, o in enumerate(outputs)},
+                     {o: float(np.std(Yo[:, k], ddof=1)) if Yo.shape[0] > 1 else math.nan
+                      for k, o in enumerate(outputs)})
 
 
 # ---------------------------------------------------------------------------
@@ -375,6 +443,8 @@ class UncertaintyResult:
     salib: dict[str, OutputIndices] | None
     batch: BatchResult | None
     warnings: tuple[str, ...] = ()
+    #: a track mix: one chaos per track spectrum {track: PceResult} (pce is None)
+    pce_by_track: dict | None = None
 
     @property
     def n_failed(self) -> int:
@@ -395,6 +465,8 @@ class UncertaintyResult:
             "comfort_exceedance": self.comfort,
             "working_space_exceeded": self.exceedance,
             "pce": None if self.pce is None else self.pce.to_dict(),
+            "pce_by_track": None if self.pce_by_track is None else {
+                k: v.to_dict() for k, v in self.pce_by_track.items()},
             "salib": None if self.salib is None else {o: r.to_dict() for o, r in self.salib.items()},
             "evaluations": self.n, "failed": self.n_failed, "summary": self.summary(),
             "warnings": list(self.warnings),
@@ -427,9 +499,6 @@ def propagate(scatter: Scatter, *, n: int, seed: int, method: str = "qmc", run_d
     n = check_sample_size(n, "--n")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ParameterError(f"--seed: expected a non-negative integer, got {seed!r}")
-    if method == "pce" and len(scatter.tracks) > 1:
-        raise ParameterError(f"--method pce: expected one track spectrum (a discrete mix has no "
-                             f"polynomial chaos here), got a mix of {len(scatter.tracks)}; use --method qmc")
     if method == "pce" and not scatter.marginals:
         raise ParameterError("--method pce: expected at least one continuous input, got none")
     d = scatter.dimension
@@ -437,11 +506,7 @@ def propagate(scatter: Scatter, *, n: int, seed: int, method: str = "qmc", run_d
     est = estimate_work(None, d, len(scatter.outputs), n_jobs=n_jobs, rows=rows, store=run_dir is not None)
     check_work(est, f"uncertainty {scatter.label}", max_evaluations=max_evaluations, out=run_dir)
     if method == "pce":
-        _ot()  # before anything is evaluated
-        if degree is None:
-            pce_degree(len(scatter.marginals), n)
-        else:
-            check_pce_degree(len(scatter.marginals), n, degree)
+        check_pce_plan(scatter, n, seed, degree)  # before anything is evaluated
 
     U = unit_sample(d, n, seed)
     X = scatter.inputs(U)
@@ -472,15 +537,24 @@ def propagate(scatter: Scatter, *, n: int, seed: int, method: str = "qmc", run_d
         warns.append(f"statistics unsettled: {few[0]} evaluated rows, below the minimum of {MIN_ROWS} "
                      f"(the fewest whose median has a {CONF_LEVEL:.0%} order-statistic interval); "
                      f"raise --n to {MIN_ROWS} or more")
-    pce = None
+    pce, by_track = None, None
     if method == "pce":
         cont = [j for j, nm in enumerate(scatter.names) if nm != TRACK]
-        pce = fit_pce(scatter.marginals, U[:, cont], Y, scatter.outputs, degree)
+        if len(scatter.tracks) == 1:
+            pce = fit_pce(scatter.marginals, U[:, cont], Y, scatter.outputs, degree)
+            warns += pce.warnings()
+        else:  # one chaos per track spectrum, on that spectrum's rows (module docstring)
+            tk = X[:, scatter.names.index(TRACK)].astype(int)
+            by_track = {}
+            for k, (name, _) in enumerate(scatter.tracks):
+                m = tk == k
+                by_track[name] = fit_pce(scatter.marginals, U[m][:, cont], Y[m], scatter.outputs, degree)
+                warns += by_track[name].warnings(f" on track {name}")
     salib = None
     if salib_n is not None:
         salib = _salib(scatter, fn, salib_n, seed, run_dir, n_jobs, backend, scheduler, progress)
     return UncertaintyResult(scatter, method, n, int(seed), key, U, X, Y, tuple(batch.errors), stats,
-                             comfort, exc, pce, salib, batch, tuple(warns))
+                             comfort, exc, pce, salib, batch, tuple(warns), by_track)
 
 
 def _salib(scatter, fn, n_base, seed, run_dir, n_jobs, backend, scheduler, progress):

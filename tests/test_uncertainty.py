@@ -214,8 +214,9 @@ def test_cli_refuses_bad_options_without_a_run_folder(tmp_path, capsys, scatter_
     assert main(["paper", str(scatter_file), "--n", "30", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("ride: error: --n: expected a power of 2") and "\n" not in err
-    assert main(["paper", str(scatter_file), "--method", "pce", "--out", str(out)]) == 2
-    assert "a discrete mix has no polynomial chaos" in capsys.readouterr().err
+    # a track mix gets one chaos per spectrum (issue 27); a degree its rows cannot hold is refused
+    assert main(["paper", str(scatter_file), "--method", "pce", "--degree", "30", "--out", str(out)]) == 2
+    assert "one chaos per track spectrum" in capsys.readouterr().err
     assert main(["paper", "nosuch", "--out", str(out)]) == 2
     assert "scatter" in capsys.readouterr().err
     assert not out.exists()
