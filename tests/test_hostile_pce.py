@@ -18,7 +18,7 @@ import pytest
 
 import ridecore
 from ridecore import Marginal, ParameterError, Scatter, load_scatter
-from studies._cli_uncertainty import format_table, main
+from studies._cli_uncertainty import main
 from studies._uncertainty import PCE_Q2_FLAG, PCE_Q2_REFUSE, check_pce_plan, fit_pce
 
 pytest.importorskip("openturns")

@@ -168,3 +168,76 @@ def test_class1_within_the_model_no_flag(tmp_path):
     doc = json.loads((next(out.iterdir()) / "route.json").read_text())
     assert not any(v.get("flag") for v in doc["validity"].values() if isinstance(v, dict))
     assert doc["validity"]["limits"]["spacing_m"] == pytest.approx(S)
+
+
+# ---------------------------------------------------------------------------
+# class 4 leftovers: long routes are estimated and show progress; a huge TRC file
+# is refused by its size before it is read
+# ---------------------------------------------------------------------------
+
+
+def _many(tmp_path, n: int, track: str = "none"):
+    body = "".join(f'[[section]]\nkind = "tangent"\nlength_m = 100.0\nspeed_kmh = {80 + 10 * (i % 3)}\n'
+                   for i in range(n))
+    p = tmp_path / f"many{n}.toml"
+    p.write_text(f'[route]\ntrack = "{track}"\n' + body)
+    return p
+
+
+def test_class4_600_sections_are_estimated_from_the_measured_cost(tmp_path):
+    from ridecore.timedomain._route import ROUTE_SECONDS_PER_SECTION, estimate_route_work
+
+    route = read_route(_many(tmp_path, 600))
+    secs, need, n = estimate_route_work(route, PAPER, 200.0)
+    assert secs >= 600 * ROUTE_SECONDS_PER_SECTION and need > 0 and n == pytest.approx(
+        sum(100.0 / (v / 3.6) for v in [80, 90, 100] * 200) * 200, abs=1)
+
+
+def test_class4_run_route_prints_its_estimate_and_a_progress_bar(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", "paper", "--route", str(_many(tmp_path, 600)), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    head = err.splitlines()[0]
+    assert head.startswith("ride run: paper along route") and "600 sections" in head and "estimated" in head
+    assert "route sections" in err and "600/600" in err
+
+
+def test_class4_simulate_route_prints_its_estimate_before_the_run_and_a_progress_bar(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["simulate", "paper", "--route", str(_many(tmp_path, 3, "paper")), "--out", str(out),
+                 "--fs", "400", "--no-figures"]) == 0
+    err = capsys.readouterr().err
+    head = err.splitlines()[0]
+    assert re.search(r"3 sections, .* samples at 400 Hz\), seed \d+; estimated [\d.]+ s and [\d.e-]+ GiB "
+                     r"\(measured 0\.36 s a section", head), head
+    assert "route sections" in err and "3/3" in err
+
+
+@pytest.mark.parametrize("via", ["read_trc", "route"])
+def test_class4_a_huge_trc_file_is_refused_by_its_size_before_it_is_read(tmp_path, via):
+    import time
+
+    from ridecore.track import read_trc
+    from ridecore.track._trc import TRC_MAX_BYTES
+
+    big = tmp_path / "big.trc"
+    with big.open("wb") as f:  # sparse: 250 MiB that cost nothing to make
+        f.truncate(250 * 2**20)
+    t0 = time.perf_counter()
+    with pytest.raises(ParameterError) as info:
+        if via == "read_trc":
+            read_trc(big)
+        else:
+            read_route(_trc_route(tmp_path, big))
+    assert time.perf_counter() - t0 < 2.0
+    text = str(info.value)
+    assert re.search(rf"expected at most {TRC_MAX_BYTES // 2**20} MiB \(TRC_MAX_BYTES, ~9 s and ~0\.5 GB to read; "
+                     r".*got 250\.0 MiB \(~67 s and ~4\.0 GB to read\)", text), text
+    if via == "route":
+        assert text.startswith("route file t.toml, [[section]] 1: trc: TRC file")
+
+
+def _trc_route(tmp_path, trc):
+    p = tmp_path / "t.toml"
+    p.write_text(f'[[section]]\nkind = "tangent"\nlength_m = 200.0\nspeed_kmh = 100.0\ntrc = "{trc}"\n')
+    return p

@@ -33,7 +33,12 @@ from .. import iso2631
 from .._outputs import json_text, new_run_dir, write_csv, write_json
 from .._validation import ParameterError
 from ..timedomain import metric_band_hz, simulate_route, weighted_record
-from ..timedomain._route import check_events_resolved
+from ..timedomain._route import (
+    ROUTE_SECONDS_PER_SAMPLE,
+    ROUTE_SECONDS_PER_SECTION,
+    check_events_resolved,
+    estimate_route_work,
+)
 from ..track import load_route
 from ..track._route_limits import check_route
 
@@ -82,9 +87,15 @@ def run_route(args, design, seed: int, figs) -> int:
     route = load_route(args.route)
     limits = check_route(route, design)  # the validator ride run --route shares
     check_events_resolved(route, args.fs, "--fs")  # before the note and the run
+    secs, need, n_samp = estimate_route_work(route, design, args.fs)
     print(f"ride simulate: {design.name} along route {route.path or args.route} "
-          f"({route.length_m / 1000:.2f} km, {len(route.sections)} sections), seed {seed}", file=sys.stderr)
-    res = simulate_route(design, route, fs_hz=args.fs, seed=seed, amplitudes=args.amplitudes)
+          f"({route.length_m / 1000:.2f} km, {len(route.sections)} sections, {n_samp:.3g} samples at "
+          f"{args.fs:g} Hz), "
+          f"seed {seed}; estimated {secs:.3g} s and {need / 2**30:.3g} GiB (measured "
+          f"{ROUTE_SECONDS_PER_SECTION:g} s a section, {ROUTE_SECONDS_PER_SAMPLE * 1e6:g} us a sample)",
+          file=sys.stderr)
+    res = simulate_route(design, route, fs_hz=args.fs, seed=seed, amplitudes=args.amplitudes,
+                         progress=len(route.sections) > 1)
     fs = res.fs_hz
     lat = res.floor_lateral_m_s2 if res.floor_lateral_m_s2 is not None else res.signal("floor_y")
     wy = weighted_record(lat, fs, "Wd", periodic=False)

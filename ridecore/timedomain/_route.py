@@ -99,6 +99,7 @@ __all__ = [
     "MAX_CANT_ANGLE",
     "RouteInputs",
     "RouteResponse",
+    "estimate_route_work",
     "roll_coefficient",
     "route_inputs",
     "simulate_route",
@@ -117,6 +118,12 @@ BLEND_M = 20.0
 #: time, speed, section index, the quasi-static terms, the input derivatives and the
 #: cross-fade work arrays (an upper bound, counted as outputs of the estimate)
 _ROUTE_PER_SAMPLE = 12
+#: measured cost of a route run (issue 27; the shipped example, 5 sections, on this
+#: project's 2 shared cores: 1.84 s at 200 Hz, 28 916 samples, and 2.11 s at 1000 Hz,
+#: 144 582 samples): a model, a state space and a periodic solve per section, the
+#: inputs and the march per sample (the line through both points)
+ROUTE_SECONDS_PER_SECTION = 0.36
+ROUTE_SECONDS_PER_SAMPLE = 2.5e-6
 
 
 def roll_coefficient(model) -> float:
@@ -274,6 +281,20 @@ def _check_route(route: Route, fs: float, design) -> None:
                 f"{where}, section {s.index + 1} ({s.name}): length_m: expected a section of at "
                 f"least 64 samples at {fs:g} Hz, got {s.length_m:g} m at {s.speed_kmh:g} km/h "
                 f"({n:.0f} samples)")
+
+
+def estimate_route_work(route: Route, design, fs_hz: float) -> tuple[float, float, int]:
+    """(seconds, bytes, samples) a route run of ``design`` at ``fs_hz`` (Hz) is expected
+    to take, from the measured costs above and :func:`record_bytes`; nothing is built
+    beyond one model."""
+    from ._simulate import record_bytes
+
+    fs = check_positive(fs_hz, "fs_hz", "Hz")
+    N = int(np.rint(sum(s.length_m / s.speed_m_s for s in route.sections) * fs))
+    m0 = build_model(design, speed_kmh=route.sections[0].speed_kmh)
+    n_out = len(DEFAULT_ACCELERATIONS) + len(working_space_elements(m0)) + 1 + _ROUTE_PER_SAMPLE
+    need = record_bytes(N, 4 * len(m0.wheelset_x_m), n_out, 2 * m0.n_dof)
+    return (ROUTE_SECONDS_PER_SECTION * len(route.sections) + ROUTE_SECONDS_PER_SAMPLE * N, float(need), N)
 
 
 def _models(design, route: Route) -> dict:
@@ -465,7 +486,7 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
                    accelerations: Sequence[str] = DEFAULT_ACCELERATIONS,
                    displacements: Sequence[str] | None = None, method: str = "auto",
                    amplitudes: str = "random-phase",
-                   limit_bytes: float | None = None) -> RouteResponse:
+                   limit_bytes: float | None = None, progress: bool = False) -> RouteResponse:
     """Run ``design`` along ``route`` (module docstring) and return a
     :class:`RouteResponse` with chainage (m), time (s), the dynamic outputs and the
     superposed quasi-static lateral acceleration and roll velocity.
@@ -475,7 +496,9 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
     as well, for the roll velocity).  fs_hz (Hz), seed, amplitudes: as
     :func:`route_inputs`.  Refuses, before it starts, a route whose record does not fit
     in memory (``limit_bytes``, default the available memory) and a section above the
-    hunting speed (UnstableSystemError)."""
+    hunting speed (UnstableSystemError).  progress: a bar of the sections on stderr."""
+    from ..engine._progress import Progress
+
     if not isinstance(route, Route):
         route = load_route(route)
     check_choice(method, "method", ("auto", "modal", "dense"))
@@ -497,6 +520,7 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
     Y = np.empty((N, len(acc) + len(disp_all)))
     methods, state = [], None
     perm = None
+    bar = Progress(len(route.sections), "route sections", enabled=progress)
     for j, s in enumerate(route.sections):
         a, b = int(inp.bounds[j]), int(inp.bounds[j + 1])
         model = models[s.speed_kmh]
@@ -551,6 +575,8 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
             # carry (q, q̇): q̇ = v + M⁻¹Cq u at the boundary sample
             state = (ss.index, np.concatenate([end[:nq], end[nq:] + ss.Minv_Cq @ inp.u[b, perm]]))
         Y[a:b] = y
+        bar.update(1)
+    bar.close()
     names = acc + disp_all
     roll = Y[:, names.index("carbody.roll")]
     roll_dyn = np.gradient(roll, h) if roll.size > 1 else np.zeros_like(roll)

@@ -70,10 +70,15 @@ TRC_DX_M = 0.404
 #: and above 10 m (a 20 m Nyquist wavelength: at 100 km/h nothing above 1.4 Hz,
 #: where the seat and body modes of the model lie, would be in the record; C -> 0)
 TRC_DX_RANGE_M = (1e-3, 10.0)
-#: the largest TRC file read, bytes: 256 MiB is ~4 million rows of Table 5's 12
-#: columns, a 1600 km record at 0.404 m; a larger (or endless, e.g. a device) file is
-#: refused before it is read, since the reader holds it in memory several times over
-TRC_MAX_BYTES = 256 * 2**20
+#: the largest TRC file read, bytes: 32 MiB is ~500 000 rows of Table 5's 12 columns
+#: (about 64 bytes a row), a 200 km record at 0.404 m; a larger (or endless, e.g. a
+#: device) file is refused before it is read, with its size and the cost of reading it
+#: (issue 27: a 250 MiB file took 67 s and 4 GB, so TRC_READ_S_PER_MIB and
+#: TRC_READ_MEMORY_FACTOR below)
+TRC_MAX_BYTES = 32 * 2**20
+#: measured cost of reading a TRC file: seconds per MiB, and bytes of memory per byte
+TRC_READ_S_PER_MIB = 67.0 / 250.0
+TRC_READ_MEMORY_FACTOR = 4e9 / (250 * 2**20)
 #: the largest geometry value accepted after conversion, m.  Track irregularities
 #: are millimetres to a few centimetres (FRA class 1, the worst, allows ±76 mm of
 #: profile); a value above 1 m is a wrong ``scale``/``unit_m`` or not a TRC file,
@@ -194,9 +199,15 @@ def read_trc(path, *, dx_m: float = TRC_DX_M, scale: float = 4.0, unit_m: float 
         raise ParameterError(f"TRC file: expected an existing regular file, got {str(p)!r} ({what})")
     size = p.stat().st_size
     if size > TRC_MAX_BYTES:
+        def cost(b):
+            return (f"~{b / 2**20 * TRC_READ_S_PER_MIB:.0f} s and ~{b * TRC_READ_MEMORY_FACTOR / 1e9:.1f} GB "
+                    "to read")
+
         raise ParameterError(
-            f"TRC file {str(p)!r}: expected at most {TRC_MAX_BYTES // 2**20} MiB, "
-            f"got {size / 2**20:.0f} MiB")
+            f"TRC file {str(p)!r}: expected at most {TRC_MAX_BYTES // 2**20} MiB "
+            f"(TRC_MAX_BYTES, {cost(TRC_MAX_BYTES)}; "
+            f"about 200 km of record at 0.404 m), got {size / 2**20:.1f} MiB ({cost(size)}); cut the record "
+            "to the stretch the section runs over")
     # errors="replace": a "×" written in Latin-1 must not stop the reader
     text = p.read_text(encoding="utf-8", errors="replace")
     lines = text.splitlines()
