@@ -199,10 +199,9 @@ class Evaluator:
             # strict "<": ties keep the earliest point, so the baseline wins ties
             if feas and (self._best_i is None or F[j] < self._F[self._best_i]):
                 self._best_i = i
-        best = self.best()
-        metric = self.problem.objective.metric if self.problem.func is None else "objective"
+        best = self._best_i
         self._bar.update(len(xs), status="no feasible design yet" if best is None
-                         else f"best {metric} {best.objective:.6g}")
+                         else self.problem.status_text(self._F[best]))
 
     # -- history -------------------------------------------------------------------
     def record(self, i: int) -> Evaluation:

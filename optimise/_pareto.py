@@ -268,6 +268,13 @@ class _MultiProblem(Problem):
         bad = ~np.all(np.isfinite(Y), axis=1)
         return np.where(bad[:, None] | ~np.isfinite(M), np.inf, M)
 
+    def status_text(self, F: float) -> str:
+        """The progress bar's status: the primary objective (the one minimised in this
+        scalarised step) by its name, reported value and unit."""
+        o = self.pareto[self.primary]
+        unit = "" if o.unit in ("", "1") else f" {o.unit}"
+        return f"best {o.name} {o.sign * F:.6g}{unit}"
+
     def reported(self, M: np.ndarray) -> np.ndarray:
         """Reported objective values (units of each objective) of minimised ones M (n, k)."""
         return M * np.array([o.sign for o in self.pareto])

@@ -473,6 +473,25 @@ class UncertaintyResult:
         }
 
 
+def _check_enough_rows(Y, errors, n: int, label: str) -> None:
+    """ParameterError, naming why the rows failed (by kind, with the first reason),
+    when fewer than 2 rows evaluated: the statistics have nothing to stand on."""
+    from collections import Counter
+
+    ok = int(np.count_nonzero(np.all(np.isfinite(Y), axis=1)))
+    if ok >= 2:
+        return
+    errs = [e for e in errors if e]
+    kinds = Counter(e.split(":", 1)[0].strip() for e in errs)
+    why = ", ".join(f"{c} {k}" for k, c in kinds.most_common())
+    first = next((f"row {i}: {e}" for i, e in enumerate(errors) if e), "no reason recorded")
+    every = "all " if ok == 0 and len(errs) == n else ""
+    raise ParameterError(
+        f"uncertainty {label}: expected at least 2 evaluated rows for the statistics, got {ok} of {n} "
+        f"({every}{len(errs)} failed: {why or 'unknown'}; first {first[:160]}); narrow the scatter "
+        "(e.g. the speed below the hunting speed) or check the design")
+
+
 def unit_sample(d: int, n: int, seed: int) -> np.ndarray:
     """U (n, d): the first n points of the scrambled Sobol' sequence of ``seed``."""
     from scipy.stats import qmc
@@ -523,6 +542,7 @@ def propagate(scatter: Scatter, *, n: int, seed: int, method: str = "qmc", run_d
     Y = batch.Y
     warns = []
     stats = {}
+    _check_enough_rows(Y, batch.errors, n, scatter.label)
     for k, o in enumerate(scatter.outputs):
         stats[o] = describe(Y[:, k], o)
     comfort = (comfort_exceedance(Y[:, scatter.outputs.index("a_v")], scatter.design.settings.evaluation_basis.name)

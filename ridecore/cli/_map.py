@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 
-from .._design import load_design
+from .._design import SPEED_KMH, load_design
 from .._evaluate import WorkingSpaceWarning
 from .._figures import (
     add_axis_factors_argument,
@@ -33,7 +33,7 @@ from .._model import carbody_bending
 from .._outputs import json_text, new_run_dir, write_csv, write_json
 from .._passengers import MAX_COUPLED_PASSENGERS, coupled_position_metrics
 from .._positions import EN12299_POSITIONS, MAX_POSITIONS, PositionMetrics, map_positions, position_metrics
-from .._validation import ParameterError, check_choice, check_positive
+from .._validation import ParameterError, check_choice, check_domain, check_finite, check_positive
 
 NAME = "map"
 HELP = "ride comfort along the car: a seat at every floor position (one-way), worst place named"
@@ -69,12 +69,18 @@ def run(args) -> int:
     check_axis_factors(args.axis_factors)
     if isinstance(args.points, bool) or not 2 <= args.points <= MAX_POINTS:
         raise ParameterError(f"--points: expected an integer from 2 to {MAX_POINTS}, got {args.points}")
-    if args.speed is not None:
-        check_positive(args.speed, "--speed", "km/h")
+    if args.speed is not None:  # the speed's own domain, before any spectrum is built (issue 27)
+        check_domain(check_positive(args.speed, "--speed", "km/h"), "--speed", "km/h", SPEED_KMH.lower,
+                     SPEED_KMH.upper, SPEED_KMH.why)
     check_choice(args.coupling, "--coupling", COUPLINGS)
     if args.coupling == "full" and args.points > MAX_FULL_POINTS:
         raise ParameterError(f"--points: expected at most {MAX_FULL_POINTS} with --coupling full (each point is a "
                              f"coupled passenger; the model grows as 13 DoF each), got {args.points}")
+    from .._components import VEHICLE_HALF_WIDTH_M
+
+    check_domain(check_finite(args.y, "--y", "m"), "--y", "m", -VEHICLE_HALF_WIDTH_M, VEHICLE_HALF_WIDTH_M,
+                 f"the seats' lateral offset, inside the vehicle: |y| <= {VEHICLE_HALF_WIDTH_M:g} m, half a 3.7 m "
+                 "carbody, wider than any coach")
     design = apply_basis_arguments(load_design(args.design), args)
     grid = map_positions(design, int(args.points), float(args.y))
     x = np.array([p.x_m for p in grid])

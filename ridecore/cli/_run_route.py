@@ -39,6 +39,9 @@ __all__ = ["run_route", "route_sections", "ROUTE_WEIGHTING"]
 #: solve and the indices on the default 600 frequencies), s (the shipped example's 3
 #: distinct pairs in 0.37 s, 0.12 s each, on this project's 2 shared cores)
 RUN_SECONDS_PER_EVALUATION = 0.15
+#: a run estimated this long (s), or of this many sections, prints its estimate and a bar
+LONG_RUN_S = 2.0
+LONG_RUN_SECTIONS = 50
 #: how the section values combine into route values (module docstring)
 ROUTE_WEIGHTING = "time"
 
@@ -81,8 +84,12 @@ def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False,
     factor_set = None
     bar = Progress(len(route.sections), "route sections", enabled=progress)
     for s in route.sections:
+        try:
+            a = _section_analysis(design, s, axis_factors, cache, f"route {route.name}")
+        except BaseException:
+            bar.close()  # the bar's line ends before the error's
+            raise
         bar.update(1)
-        a = _section_analysis(design, s, axis_factors, cache, f"route {route.name}")
         T = s.length_m / s.speed_m_s
         row = {"index": s.index, "name": s.name, "kind": s.kind, "start_m": s.start_m, "end_m": s.end_m,
                "speed_kmh": s.speed_kmh, "duration_s": T, "irregularity": s.irregularity}
@@ -136,11 +143,13 @@ def run_route(args, figs) -> int:
     check_route(route, design)  # before the estimate
     n_eval = len({(s.speed_kmh, s.irregularity) for s in route.sections
                   if s.trc is not None or s.track != NO_IRREGULARITY})
-    print(f"ride run: {design.name} along route {route.path or args.route} ({len(route.sections)} sections, "
-          f"{n_eval} distinct speed and irregularity pairs evaluated): estimated "
-          f"{n_eval * RUN_SECONDS_PER_EVALUATION:.3g} s (measured {RUN_SECONDS_PER_EVALUATION:g} s an evaluation)",
-          file=sys.stderr)
-    res = route_sections(design, route, iso2631_4=iso4, progress=len(route.sections) > 1)
+    est = n_eval * RUN_SECONDS_PER_EVALUATION
+    long = est >= LONG_RUN_S or len(route.sections) >= LONG_RUN_SECTIONS
+    if long:  # a short run keeps its stderr for its warnings and errors alone
+        print(f"ride run: {design.name} along route {route.path or args.route} ({len(route.sections)} sections, "
+              f"{n_eval} distinct speed and irregularity pairs evaluated): estimated {est:.3g} s (measured "
+              f"{RUN_SECONDS_PER_EVALUATION:g} s an evaluation)", file=sys.stderr)
+    res = route_sections(design, route, iso2631_4=iso4, progress=long)
     doc = {"design": design.name, "route": str(route.path or args.route), **res,
            "basis": design.settings.evaluation_basis.to_dict(),
            "notes": ["frequency domain: the random part of each section only (its spectrum or the power-law "

@@ -17,11 +17,12 @@ seat_psd.png (Welch of the simulated seat accelerations against
 
 from __future__ import annotations
 
+import math
 import sys
 
 import numpy as np
 
-from .._design import load_design
+from .._design import SPEED_KMH, load_design
 from .._evaluate import ride_spectra
 from .._figures import (
     add_axis_factors_argument,
@@ -35,7 +36,7 @@ from .._figures import (
 from .._model import build_model
 from .._outputs import json_text, new_run_dir, wrap_text, write_csv, write_json
 from .._stages import WORKING_SPACE_STAGES
-from .._validation import ParameterError, check_choice, check_nonnegative, check_positive
+from .._validation import ParameterError, check_choice, check_domain, check_nonnegative, check_positive
 from ..engine import Progress
 from ..timedomain import record_comfort
 from ..timedomain._filters import digital_weighting
@@ -96,8 +97,9 @@ def run(args) -> int:
         check_positive(args.length, "--length", "m")
     design = load_design(args.design)
     design = apply_basis_arguments(design, args)  # both routes read the design's basis
-    speed = design.settings.speed_kmh if args.speed is None else check_positive(
-        args.speed, "--speed", "km/h")
+    speed = design.settings.speed_kmh if args.speed is None else check_domain(
+        check_positive(args.speed, "--speed", "km/h"), "--speed", "km/h", SPEED_KMH.lower, SPEED_KMH.upper,
+        SPEED_KMH.why)  # before the model, the estimate and the bar
     if args.seed is None:
         # no seed given: draw one from OS entropy and record it, so the run can be repeated
         seed = int(np.random.SeedSequence().generate_state(1)[0])
@@ -110,7 +112,12 @@ def run(args) -> int:
 
         return run_route(args, design, seed, figs)
     length = args.length if args.length is not None else DEFAULT_RECORD_S * speed / 3.6
-    n_samples = round(length / (speed / 3.6) * args.fs)
+    n_float = length / (speed / 3.6) * args.fs
+    if not math.isfinite(n_float) or n_float > 2**53:  # past any memory: refused by its size, not round()
+        raise ParameterError(
+            f"--fs: expected a record that fits in memory, got {args.fs:g} Hz over {length / (speed / 3.6):.3g} s "
+            f"({n_float:.3g} samples)")
+    n_samples = round(n_float)
     # refuse a record that cannot fit before anything is allocated (issue 18, class 5)
     model = build_model(design, speed)
     elements = working_space_elements(model)

@@ -75,10 +75,14 @@ EVENT_WINDOW_S = 2.0
 
 
 def _check_exclusive(args) -> None:
-    for opt, v in (("--length", args.length), ("--speed", args.speed),
-                   ("--nonlinear", True if args.nonlinear else None)):
+    for opt, v in (("--length", args.length), ("--speed", args.speed)):
         if v is not None:
             raise ParameterError(f"{opt}: expected no {opt} with --route (the route sets it), got {v}")
+    if args.nonlinear:
+        raise ParameterError(
+            "--nonlinear: expected no --nonlinear with --route (a route run is linear: its quasi-static curving "
+            "is superposed on the dynamic response, which holds only for a linear model; the bump stops a "
+            "linear run would reach are flagged in route.json's validity), got --nonlinear")
 
 
 def run_route(args, design, seed: int, figs) -> int:
@@ -89,7 +93,8 @@ def run_route(args, design, seed: int, figs) -> int:
     check_events_resolved(route, args.fs, "--fs")  # before the note and the run
     secs, need, n_samp = estimate_route_work(route, design, args.fs)
     print(f"ride simulate: {design.name} along route {route.path or args.route} "
-          f"({route.length_m / 1000:.2f} km, {len(route.sections)} sections, {n_samp:.3g} samples at "
+          f"({route.length_m / 1000:.2f} km, {len(route.sections)} section{'s' * (len(route.sections) != 1)}, "
+          f"{n_samp:.3g} samples at "
           f"{args.fs:g} Hz), "
           f"seed {seed}; estimated {secs:.3g} s and {need / 2**30:.3g} GiB (measured "
           f"{ROUTE_SECONDS_PER_SECTION:g} s a section, {ROUTE_SECONDS_PER_SAMPLE * 1e6:g} us a sample)",
@@ -148,6 +153,11 @@ def run_route(args, design, seed: int, figs) -> int:
     # ISO 2631-1:1997 6.2.1, 6.3.3: is the basic r.m.s. method enough on this route?
     iso = {}
     for ch, a in seat.items():
+        if not np.any(a):  # smooth rails, no events, no curving at the seat: a zero record
+            iso[ch] = {"a_w_m_s2": 0.0, "crest_factor": None, "mtvv_ratio": None, "vdv_m_s1_75": 0.0,
+                       "vdv_ratio": None, "basic_method_sufficient": True,
+                       "note": "a zero dynamic record (smooth rails, no events): no vibration, the ratios undefined"}
+            continue
         b = iso2631.beyond_basic_method(a, fs)
         iso[ch] = {"a_w_m_s2": float(b.a_w), "crest_factor": float(b.crest_factor), "mtvv_ratio": float(b.mtvv_ratio),
                    "vdv_m_s1_75": float(b.vdv), "vdv_ratio": float(b.vdv_ratio),
@@ -212,6 +222,9 @@ def run_route(args, design, seed: int, figs) -> int:
                   + (" [clipped at 100 %]" if e["p_de_clipped"] else ""))
     print("ISO 2631-1 beyond the basic method (the whole route):")
     for ch, b in iso.items():
+        if b["crest_factor"] is None:
+            print(f"  {ch}: a_w 0 m/s^2 ({b['note']})")
+            continue
         verdict = "enough" if b["basic_method_sufficient"] else "NOT enough"
         print(f"  {ch}: a_w {b['a_w_m_s2']:.3f} m/s^2, crest factor {b['crest_factor']:.2f}, MTVV/a_w "
               f"{b['mtvv_ratio']:.2f}, VDV {b['vdv_m_s1_75']:.3f} m/s^1.75 (ratio {b['vdv_ratio']:.2f}): "

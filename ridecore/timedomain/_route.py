@@ -521,62 +521,64 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
     methods, state = [], None
     perm = None
     bar = Progress(len(route.sections), "route sections", enabled=progress)
-    for j, s in enumerate(route.sections):
-        a, b = int(inp.bounds[j]), int(inp.bounds[j + 1])
-        model = models[s.speed_kmh]
-        perm = [inp.names.index(n) for n in model.inputs]
-        sec_in = _SectionInputs(
-            fs_hz=fs, n_samples=b - a, speed_m_s=model.speed_m_s,
-            wheelset_x_m=tuple(float(v) for v in model.wheelset_x_m),
-            lags_s=wheelset_lags(model.wheelset_x_m, model.speed_m_s), names=inp.names,
-            f_hz=np.zeros(0), coefficients=np.zeros((0, 4), complex),
-            target=np.zeros((0, 4, 4)), spectrum=s.irregularity, amplitudes=amplitudes,
-            seed=None, u=inp.u[a:b], ud=inp.ud[a:b])
-        resp = simulate(model, sec_in, accelerations=acc, displacements=disp_all,
-                        method=method)
-        methods.append(resp.method)
-        rows = np.concatenate([model.output_rows(acc), model.output_rows(disp_all)])
-        ss = state_space(model, rows)
-        Ca = ss.acceleration_rows(model.output_rows(acc))[0]
-        Cx = np.concatenate([Ca, ss.displacement_rows(model.output_rows(disp_all))])
-        y = resp.y
-        x_p0 = resp.x0
-        if state is None:
-            # the first section starts in the periodic steady state of its random record
-            # alone (as simulate): the events and neighbouring profiles are not periodic,
-            # and their wrap-around would leak into the start
-            real = inp.realisations[0]
-            if real is None:
-                x_start = np.zeros_like(x_p0)  # smooth or TRC: from rest
-            elif np.array_equal(inp.u[a:b], real.inputs()):
-                x_start = x_p0
+    try:  # the bar's line ends before an error's
+        for j, s in enumerate(route.sections):
+            a, b = int(inp.bounds[j]), int(inp.bounds[j + 1])
+            model = models[s.speed_kmh]
+            perm = [inp.names.index(n) for n in model.inputs]
+            sec_in = _SectionInputs(
+                fs_hz=fs, n_samples=b - a, speed_m_s=model.speed_m_s,
+                wheelset_x_m=tuple(float(v) for v in model.wheelset_x_m),
+                lags_s=wheelset_lags(model.wheelset_x_m, model.speed_m_s), names=inp.names,
+                f_hz=np.zeros(0), coefficients=np.zeros((0, 4), complex),
+                target=np.zeros((0, 4, 4)), spectrum=s.irregularity, amplitudes=amplitudes,
+                seed=None, u=inp.u[a:b], ud=inp.ud[a:b])
+            resp = simulate(model, sec_in, accelerations=acc, displacements=disp_all,
+                            method=method)
+            methods.append(resp.method)
+            rows = np.concatenate([model.output_rows(acc), model.output_rows(disp_all)])
+            ss = state_space(model, rows)
+            Ca = ss.acceleration_rows(model.output_rows(acc))[0]
+            Cx = np.concatenate([Ca, ss.displacement_rows(model.output_rows(disp_all))])
+            y = resp.y
+            x_p0 = resp.x0
+            if state is None:
+                # the first section starts in the periodic steady state of its random record
+                # alone (as simulate): the events and neighbouring profiles are not periodic,
+                # and their wrap-around would leak into the start
+                real = inp.realisations[0]
+                if real is None:
+                    x_start = np.zeros_like(x_p0)  # smooth or TRC: from rest
+                elif np.array_equal(inp.u[a:b], real.inputs()):
+                    x_start = x_p0
+                else:
+                    x_start = simulate(model, real, accelerations=acc, displacements=disp_all,
+                                       method=method).x0
             else:
-                x_start = simulate(model, real, accelerations=acc, displacements=disp_all,
-                                   method=method).x0
-        else:
-            q_idx, qd = state
-            if not np.array_equal(q_idx, ss.index):
-                raise ParameterError(
-                    f"route {route.name}, section {j + 1}: expected the same kept DoF at "
-                    f"{s.speed_kmh:g} km/h as before the boundary, got a different set")
-            u_b = inp.u[a, perm]
-            nq = ss.n_q
-            x_start = np.concatenate([qd[:nq], qd[nq:] - ss.Minv_Cq @ u_b])
-        delta = x_start - x_p0
-        end = x_p0.copy()
-        if np.any(delta):
-            Yf, endf = _free_response(ss, Cx, delta, b - a, h)
-            y = y + Yf
-            end = end + endf
-        if b < N:  # the last step reads the next section's first input
-            G1 = foh_discretise(ss.A, ss.B, h)[2]
-            end = end + G1 @ (inp.u[b, perm] - inp.u[a, perm])
-            nq = ss.n_q
-            # carry (q, q̇): q̇ = v + M⁻¹Cq u at the boundary sample
-            state = (ss.index, np.concatenate([end[:nq], end[nq:] + ss.Minv_Cq @ inp.u[b, perm]]))
-        Y[a:b] = y
-        bar.update(1)
-    bar.close()
+                q_idx, qd = state
+                if not np.array_equal(q_idx, ss.index):
+                    raise ParameterError(
+                        f"route {route.name}, section {j + 1}: expected the same kept DoF at "
+                        f"{s.speed_kmh:g} km/h as before the boundary, got a different set")
+                u_b = inp.u[a, perm]
+                nq = ss.n_q
+                x_start = np.concatenate([qd[:nq], qd[nq:] - ss.Minv_Cq @ u_b])
+            delta = x_start - x_p0
+            end = x_p0.copy()
+            if np.any(delta):
+                Yf, endf = _free_response(ss, Cx, delta, b - a, h)
+                y = y + Yf
+                end = end + endf
+            if b < N:  # the last step reads the next section's first input
+                G1 = foh_discretise(ss.A, ss.B, h)[2]
+                end = end + G1 @ (inp.u[b, perm] - inp.u[a, perm])
+                nq = ss.n_q
+                # carry (q, q̇): q̇ = v + M⁻¹Cq u at the boundary sample
+                state = (ss.index, np.concatenate([end[:nq], end[nq:] + ss.Minv_Cq @ inp.u[b, perm]]))
+            Y[a:b] = y
+            bar.update(1)
+    finally:
+        bar.close()
     names = acc + disp_all
     roll = Y[:, names.index("carbody.roll")]
     roll_dyn = np.gradient(roll, h) if roll.size > 1 else np.zeros_like(roll)
