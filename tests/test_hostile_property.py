@@ -173,3 +173,163 @@ def test_any_object_into_the_api_is_a_ridecore_error_or_a_result(obj):
             continue  # a valid value: evaluating it is test_random_values_...'s work, not this one's
         m = _clean(lambda kw=kw: ridecore.evaluate(PAPER, **kw))
         assert m is None or math.isfinite(m.a_v)
+
+
+# -- issue 27: route files and scatter files ---------------------------------------
+
+#: numbers of every size and sign for a route's lengths, speeds, radii, cants, depths:
+#: plausible ones (a metre, a few hundred), the typos (mm for m, km for m) and any double
+_NUM = st.one_of(st.sampled_from([0.0, 0.004, 0.05, 0.1, 0.15, 1.2, 4.0, 110.0, 150.0, 300.0, 1000.0, 1e9]),
+                 st.floats(1e-3, 2e3, allow_nan=False), st.floats(allow_nan=True, allow_infinity=True))
+_SPEED = st.one_of(st.sampled_from([40.0, 80.0, 100.0, 140.0, 0.0, -10.0, 1e-9, 1e4]),
+                   st.floats(allow_nan=True, allow_infinity=True))
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return _toml_float(v) if isinstance(v, float) else repr(v) if isinstance(v, int) else f'"{v}"'
+
+
+#: plausible values of each route field (m, km/h)
+_PLAUSIBLE = {"D_max": [0.1, 0.2, 2.0], "L1": [200.0, 300.0], "v1": [80.0, 100.0], "L2": [300.0, 400.0],
+              "v2": [80.0, 100.0], "R": [800.0, 1000.0, 150.0], "h": [0.05, 0.1, 0.15], "t_in": [50.0, 100.0],
+              "t_out": [50.0, 100.0], "x_e": [50.0, 150.0], "d": [0.004, 0.01, 0.04], "l_e": [2.0, 4.0]}
+
+
+@st.composite
+def _route_text(draw):
+    """A route file of one or two sections (a tangent and a curve) and maybe an event,
+    every number drawn from _NUM (strings and bools now and then)."""
+    def num(label, s=_NUM):
+        """Mostly a plausible value of the field (so that some routes run), else any."""
+        good = st.sampled_from(_PLAUSIBLE[label])
+        k = draw(st.integers(0, 9))
+        return draw(good if k < 6 else st.sampled_from(["100", True]) if k == 6 else s)
+
+    track = draw(st.sampled_from(["none", "paper", "fra5"]))
+    lines = [f'[route]\ntrack = "{track}"']
+    if draw(st.booleans()):
+        lines.append(f"cant_deficiency_max_m = {_toml_value(num('D_max'))}")
+    lines.append(f'[[section]]\nkind = "tangent"\nlength_m = {_toml_value(num("L1"))}\n'
+                 f'speed_kmh = {_toml_value(num("v1", _SPEED))}')
+    if draw(st.booleans()):
+        lines.append(f'[[section]]\nkind = "curve"\nlength_m = {_toml_value(num("L2"))}\n'
+                     f'speed_kmh = {_toml_value(num("v2", _SPEED))}\nradius_m = {_toml_value(num("R"))}\n'
+                     f'cant_m = {_toml_value(num("h"))}\nside = "left"\n'
+                     f'transition_in_m = {_toml_value(num("t_in"))}\ntransition_out_m = {_toml_value(num("t_out"))}')
+    if draw(st.booleans()):
+        lines.append(f'[[event]]\nkind = "{draw(st.sampled_from(["dip", "joint"]))}"\n'
+                     f'chainage_m = {_toml_value(num("x_e"))}\ndepth_m = {_toml_value(num("d"))}\n'
+                     f'length_m = {_toml_value(num("l_e"))}')
+    return "\n".join(lines) + "\n"
+
+
+#: the limits a cheap run keeps to (a longer route is refused here, not in the code)
+_CHEAP_S = 60.0
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=_route_text())
+def test_any_route_file_is_a_ridecore_error_or_finite_flagged_results(tmp_path, text):
+    """A route file ends in one ridecore error of one line, or in finite results of
+    both route commands' cores with every validity flag a bool and no share of
+    passengers above 100 %."""
+    from ridecore.cli._run_route import route_sections
+    from ridecore.cli._simulate_route import PCT_MAX, _shares, transition_comfort, validity
+    from ridecore.timedomain import simulate_route
+    from ridecore.track import read_route
+    from ridecore.track._route_limits import check_route
+
+    p = tmp_path / "h.toml"
+    p.write_text(text)
+    route = _clean(lambda: read_route(p))
+    if route is None:
+        return
+    limits = _clean(lambda: check_route(route, PAPER))
+    if limits is None:
+        return
+    if sum(s.length_m / s.speed_m_s for s in route.sections) > _CHEAP_S or route.length_m > 5e3:
+        return  # valid but long: the estimate's and the bar's work (test_hostile_routes)
+    res = _clean(lambda: route_sections(PAPER, route))
+    if res is not None:
+        assert all(math.isfinite(r["a_v_m_s2"]) for r in res["sections"])
+    sim = _clean(lambda: simulate_route(PAPER, route, fs_hz=200.0, seed=1, limit_bytes=2**30))
+    if sim is None:
+        return
+    assert np.all(np.isfinite(sim.y)) and np.all(np.isfinite(sim.a_y_qs_m_s2))
+    v = validity(sim, route, PAPER, limits)
+    for key in ("bump_stops", "wheel_unloading", "lateral_acceleration"):
+        assert isinstance(v[key]["flag"], bool)
+    assert math.isfinite(v["wheel_unloading"]["dq_q0_max"]) and math.isfinite(v["lateral_acceleration"]["peak_m_s2"])
+    for t in _clean(lambda: transition_comfort(sim, route)) or []:
+        assert 0.0 <= t["p_ct_seated_pct"] <= PCT_MAX and 0.0 <= t["p_ct_standing_pct"] <= PCT_MAX
+    assert _shares({"x": 1e4})["p_ct_x_pct"] == PCT_MAX
+
+
+_FAMILY = st.sampled_from(["normal", "uniform", "lognormal", "weibull", "", 3])
+
+
+@st.composite
+def _scatter_dict(draw):
+    """A scatter's tables: one or two design parameters, maybe a speed and a track mix;
+    mostly plausible values (so that some propagate), else numbers from _NUM and typos."""
+    def pick(good, bad):
+        return draw(st.sampled_from(good) if draw(st.integers(0, 19)) < 17 else bad)
+
+    data = {"outputs": pick([["a_v"], ["a_v", "working_space.primary_z"]], st.sampled_from([["nosuch"], "a_v", []]))}
+    params = {}
+    names = pick([["k_56_z"], ["c_56_z", "k_23_z"]], st.sampled_from([["nosuch"], ["m_3", "x_23"], []]))
+    for name in names:
+        dist = pick(["normal", "lognormal", "uniform"], _FAMILY)
+        nominal = PAPER.parameters[name].value if name in PAPER.parameters else 1.0
+        if dist == "uniform":
+            spec = {"dist": dist, "bounds": pick([[0.9 * nominal, 1.1 * nominal]], st.lists(_NUM, min_size=0,
+                                                                                            max_size=3))}
+        else:
+            spec = {"dist": dist, "cov": pick([0.05, 0.15], _NUM)}
+        params[name] = spec
+    data["parameters"] = params
+    if draw(st.booleans()):
+        data["speed"] = {"dist": "uniform", "bounds": pick([[90.0, 110.0]], st.lists(_SPEED, min_size=2, max_size=2))}
+    if draw(st.booleans()):
+        data["track"] = {"mix": pick([{"fra4": 0.5, "fra5": 0.5}, {"fra5": 1.0}],
+                                     st.sampled_from([{"fra5": 0.7}, {"nosuch": 1.0}, {"fra4": -0.5, "fra5": 1.5}]))}
+    return data
+
+
+@settings(max_examples=25, deadline=None)
+@given(data=_scatter_dict())
+def test_any_scatter_is_a_ridecore_error_or_finite_statistics(data):
+    """A scatter ends in one ridecore error of one line, or in a sample of finite inputs
+    whose propagation gives finite statistics (failed rows counted, never NaN
+    reported as a value) and a chaos plan refused or accepted before any work."""
+    from ridecore import scatter_from_dict
+    from studies._uncertainty import check_pce_plan, propagate, unit_sample
+
+    sc = _clean(lambda: scatter_from_dict(data, PAPER))
+    if sc is None:
+        return
+    X = sc.inputs(unit_sample(sc.dimension, 8, 0))
+    assert np.all(np.isfinite(X))
+    _clean(lambda: check_pce_plan(sc, 8, 0, None))
+    r = _clean(lambda: propagate(sc, n=8, seed=0, progress=False, n_jobs=1))
+    if r is None:
+        return
+    for s in r.stats.values():
+        assert s.n_ok >= 2 and math.isfinite(s.mean) and math.isfinite(s.std)
+    assert r.n_failed == 0 or any("failed" in w for w in r.warnings)
+
+
+def test_a_scatter_of_a_track_mix_alone_propagates():
+    """Found by the scatter property test: no design parameter, only the track mix,
+    reached the batched evaluation with no columns (IndexError in the kernel)."""
+    from ridecore import scatter_from_dict
+    from studies._uncertainty import propagate
+
+    sc = scatter_from_dict({"outputs": ["a_v"], "parameters": {}, "track": {"mix": {"fra4": 0.5, "fra5": 0.5}}},
+                           PAPER)
+    r = propagate(sc, n=8, seed=0, progress=False, n_jobs=1)
+    assert r.n_failed == 0 and r.stats["a_v"].std > 0  # two spectra, two values
+    rows = ridecore.evaluate_rows(PAPER, [], np.zeros((3, 0)))
+    assert len(rows) == 3 and rows[0].a_v == pytest.approx(ridecore.evaluate(PAPER).a_v, rel=1e-12)

@@ -50,6 +50,15 @@ def evaluate_rows(
     s = base.settings
     speed, track_name, factor_set = _resolve_settings(base, speed_kmh, track, axis_factors)
     out: list = list(designs)
+    if not names and good:  # no overrides: every row is the base design, evaluated once (found by
+        # the property test of issue 27: a scatter of a track mix alone reached the batch with no columns)
+        try:
+            sp = ride_spectra(designs[good[0]], speed, track_name, n_freq=n_freq)
+            m = _analyse_spectra(designs[good[0]], sp, speed, track_name, factor_set, n_freq,
+                                 exposure_boundary, period_spread=False).metrics
+        except RideCoreError as err:
+            m = err
+        return [m if i in good else d for i, d in enumerate(designs)]
     batch = None
     if len(good) > 1 and not unbatched_parameters(names, base):
         try:
