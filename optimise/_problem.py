@@ -588,10 +588,9 @@ class Problem:
     def status_text(self, F: float) -> str:
         """The progress bar's status for the best minimised objective F: the metric's
         name and its reported value (a maximised metric's sign restored)."""
-        if self.func is not None:
-            return f"best objective {F:.6g}"
         sign = -1.0 if self.objective.sense == "max" else 1.0
-        return f"best {self.objective.metric} {sign * F:.6g}"
+        metric = "objective" if self.func is not None else self.objective.metric
+        return f"best {metric} {sign * F:.6g}"
 
     def assess(self, X: np.ndarray, Y: np.ndarray):
         """Objective to minimise F (n,), margins G (n, m), raw constraint values V (n, m).

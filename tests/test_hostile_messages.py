@@ -76,6 +76,12 @@ def test_class7_the_pareto_bar_names_the_objective_it_minimises():
     assert _MultiProblem.status_text(ns, -192.19) == "best hunting 192.19 km/h"
     ns.primary = 1
     assert _MultiProblem.status_text(ns, 0.61) == "best a_v 0.61 m/s^2"
+    from optimise._problem import Problem
+
+    one = SimpleNamespace(func=None, objective=SimpleNamespace(sense="max", metric="hunting_speed_kmh"))
+    assert Problem.status_text(one, -192.19) == "best hunting_speed_kmh 192.19"  # the sign of a maximum restored
+    one.objective.sense = "min"
+    assert Problem.status_text(one, 0.5) == "best hunting_speed_kmh 0.5"
 
 
 def _unstable(X):
