@@ -560,16 +560,25 @@ def propagate(scatter: Scatter, *, n: int, seed: int, method: str = "qmc", run_d
     pce, by_track = None, None
     if method == "pce":
         cont = [j for j, nm in enumerate(scatter.names) if nm != TRACK]
+        # the plan was checked before the run; failed rows can still leave too few for the
+        # degree: then no chaos, said in the warnings, and the sample's statistics stand
+        # (a refusal here would come after the run folder and the evaluations)
         if len(scatter.tracks) == 1:
-            pce = fit_pce(scatter.marginals, U[:, cont], Y, scatter.outputs, degree)
-            warns += pce.warnings()
+            try:
+                pce = fit_pce(scatter.marginals, U[:, cont], Y, scatter.outputs, degree)
+                warns += pce.warnings()
+            except ParameterError as err:
+                warns.append(f"polynomial chaos not fitted ({nf} failed rows left too few): {err}")
         else:  # one chaos per track spectrum, on that spectrum's rows (module docstring)
             tk = X[:, scatter.names.index(TRACK)].astype(int)
             by_track = {}
             for k, (name, _) in enumerate(scatter.tracks):
                 m = tk == k
-                by_track[name] = fit_pce(scatter.marginals, U[m][:, cont], Y[m], scatter.outputs, degree)
-                warns += by_track[name].warnings(f" on track {name}")
+                try:
+                    by_track[name] = fit_pce(scatter.marginals, U[m][:, cont], Y[m], scatter.outputs, degree)
+                    warns += by_track[name].warnings(f" on track {name}")
+                except ParameterError as err:
+                    warns.append(f"polynomial chaos on track {name} not fitted ({nf} failed rows left too few): {err}")
     salib = None
     if salib_n is not None:
         salib = _salib(scatter, fn, salib_n, seed, run_dir, n_jobs, backend, scheduler, progress)

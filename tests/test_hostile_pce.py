@@ -107,3 +107,24 @@ def test_class3_the_shipped_scatter_runs_with_pce_one_chaos_per_track(tmp_path, 
                 assert any(f"on track {track} of {o}" in w and "the sample's mean" in w for w in doc["warnings"])
     assert "polynomial chaos on track fra5" in text.out
     assert (folder / "indices_by_track.csv").is_file()
+
+
+def _half_fails(x):
+    if x[0] > 0.0:
+        raise ParameterError("x1: expected at most 0, got a positive value (a test's failing row)")
+    return float(x[0] + x[1])
+
+
+def test_class3_failed_rows_that_leave_too_few_give_a_warning_not_a_late_refusal():
+    """The plan passes on n rows; the failed rows leave fewer than the degree needs: no
+    chaos, one warning naming why, the sample's statistics reported (a refusal here
+    would come after the run folder and every evaluation)."""
+    from ridecore.engine import VectorFunction
+    from studies._uncertainty import propagate
+
+    f = VectorFunction(_half_fails, ("x1", "x2", "x3"), ("y",))
+    r = propagate(_one_track(), n=32, seed=1, method="pce", func=f, progress=False, n_jobs=1, degree=2)
+    assert r.pce is None and r.n_failed == 16
+    assert any(w.startswith("polynomial chaos not fitted (16 failed rows left too few): --degree: a total degree 2 "
+                            "in 3 inputs has 10 terms") for w in r.warnings), r.warnings
+    assert math.isfinite(r.stats["y"].mean)
