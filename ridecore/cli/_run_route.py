@@ -31,9 +31,17 @@ from .._figures import apply_basis_arguments
 from .._outputs import json_text, new_run_dir, write_csv, write_json
 from .._validation import ParameterError, RideCoreError
 from ..track import NO_IRREGULARITY, load_route, spectrum_from_trc
+from ..track._route_limits import check_route
 
 __all__ = ["run_route", "route_sections", "ROUTE_WEIGHTING"]
 
+#: measured cost of one section evaluation (a distinct speed and irregularity: build,
+#: solve and the indices on the default 600 frequencies), s (the shipped example's 3
+#: distinct pairs in 0.37 s, 0.12 s each, on this project's 2 shared cores)
+RUN_SECONDS_PER_EVALUATION = 0.15
+#: a run estimated this long (s), or of this many sections, prints its estimate and a bar
+LONG_RUN_S = 2.0
+LONG_RUN_SECTIONS = 50
 #: how the section values combine into route values (module docstring)
 ROUTE_WEIGHTING = "time"
 
@@ -58,7 +66,8 @@ def _section_analysis(design, s, axis_factors, cache, where: str):
     return cache[key]
 
 
-def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False) -> dict:
+def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False,
+                   progress: bool = False) -> dict:
     """Frequency-domain ride comfort of every section of ``route`` and the route's
     time-weighted values (module docstring); a dict ready for strict JSON.
 
@@ -66,13 +75,21 @@ def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False)
     a_wy, a_v m/s², comfort, N_MV, Sperling z/y, warnings; with ``iso2631_4`` the ISO
     2631-4 floor/seat a_v, m/s²); route_values: the same over the whole route.
     """
+    from ..engine._progress import Progress
     from ._run import iso2631_4_assessment
 
+    limits = check_route(route, design)  # the validator ride simulate --route shares
     cache: dict = {}
     rows, ms = [], []
     factor_set = None
+    bar = Progress(len(route.sections), "route sections", enabled=progress)
     for s in route.sections:
-        a = _section_analysis(design, s, axis_factors, cache, f"route {route.name}")
+        try:
+            a = _section_analysis(design, s, axis_factors, cache, f"route {route.name}")
+        except BaseException:
+            bar.close()  # the bar's line ends before the error's
+            raise
+        bar.update(1)
         T = s.length_m / s.speed_m_s
         row = {"index": s.index, "name": s.name, "kind": s.kind, "start_m": s.start_m, "end_m": s.end_m,
                "speed_kmh": s.speed_kmh, "duration_s": T, "irregularity": s.irregularity}
@@ -96,6 +113,7 @@ def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False)
             row["iso2631_4_a_v_m_s2"] = {p: float(r4.a_v[p]) for p in iso2631.ISO2631_4_POSITIONS}
         ms.append((T, m.a_wz ** 2, m.a_wy ** 2, m.a_v ** 2, m.n_mv ** 2, sz, sy))
         rows.append(row)
+    bar.close()
     arr = np.array(ms)
     w = arr[:, 0] / arr[:, 0].sum()  # time weights
     mean = w @ arr[:, 1:]
@@ -110,7 +128,8 @@ def route_sections(design, route, *, axis_factors=None, iso2631_4: bool = False)
         total["iso2631_4_a_v_m_s2"] = {
             p: math.sqrt(float(w @ np.array([r["iso2631_4_a_v_m_s2"][p] ** 2 for r in rows])))
             for p in iso2631.ISO2631_4_POSITIONS}
-    return {"sections": rows, "route_values": total, "axis_factors": factor_set or design.settings.axis_factors}
+    return {"sections": rows, "route_values": total, "axis_factors": factor_set or design.settings.axis_factors,
+            "limits": limits.to_dict()}
 
 
 def run_route(args, figs) -> int:
@@ -121,7 +140,16 @@ def run_route(args, figs) -> int:
     design = apply_basis_arguments(load_design(args.design), args)
     route = load_route(args.route)
     iso4 = args.standard == "iso2631-4"
-    res = route_sections(design, route, iso2631_4=iso4)
+    check_route(route, design)  # before the estimate
+    n_eval = len({(s.speed_kmh, s.irregularity) for s in route.sections
+                  if s.trc is not None or s.track != NO_IRREGULARITY})
+    est = n_eval * RUN_SECONDS_PER_EVALUATION
+    long = est >= LONG_RUN_S or len(route.sections) >= LONG_RUN_SECTIONS
+    if long:  # a short run keeps its stderr for its warnings and errors alone
+        print(f"ride run: {design.name} along route {route.path or args.route} ({len(route.sections)} sections, "
+              f"{n_eval} distinct speed and irregularity pairs evaluated): estimated {est:.3g} s (measured "
+              f"{RUN_SECONDS_PER_EVALUATION:g} s an evaluation)", file=sys.stderr)
+    res = route_sections(design, route, iso2631_4=iso4, progress=long)
     doc = {"design": design.name, "route": str(route.path or args.route), **res,
            "basis": design.settings.evaluation_basis.to_dict(),
            "notes": ["frequency domain: the random part of each section only (its spectrum or the power-law "

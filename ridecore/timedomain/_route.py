@@ -81,6 +81,7 @@ from .._stages import GRAVITY
 from .._validation import ParameterError, as_rng, check_choice, check_positive
 from ..track import input_names, wheelset_lags
 from ..track._route import EVENT_MIN_SAMPLES, NO_IRREGULARITY, Route, load_route
+from ..track._route_limits import MAX_CANT_ANGLE, check_route
 from ._realisation import AMPLITUDES, DEFAULT_FS_HZ, TrackRealisation, track_realisation
 from ._simulate import (
     DEFAULT_ACCELERATIONS,
@@ -98,6 +99,7 @@ __all__ = [
     "MAX_CANT_ANGLE",
     "RouteInputs",
     "RouteResponse",
+    "estimate_route_work",
     "roll_coefficient",
     "route_inputs",
     "simulate_route",
@@ -110,12 +112,18 @@ __all__ = [
 BLEND_M = 20.0
 #: largest cant angle h/s, rad: the small-angle form V²κ − g h/s departs from the exact
 #: V²κ cos φ − g sin φ by 1 − cos φ, 1 % at 0.14 rad (0.245 m of cant on broad gauge,
-#: above the 0.185 m any broad- or standard-gauge line allows)
-MAX_CANT_ANGLE = 0.14
+#: above the 0.185 m any broad- or standard-gauge line allows); checked, with the line's
+#: cant, cant-deficiency and cant-excess limits, by ridecore.track._route_limits
 #: extra doubles held per sample by a route run beyond :func:`record_bytes`: chainage,
 #: time, speed, section index, the quasi-static terms, the input derivatives and the
 #: cross-fade work arrays (an upper bound, counted as outputs of the estimate)
 _ROUTE_PER_SAMPLE = 12
+#: measured cost of a route run (issue 27; the shipped example, 5 sections, on this
+#: project's 2 shared cores: 1.84 s at 200 Hz, 28 916 samples, and 2.11 s at 1000 Hz,
+#: 144 582 samples): a model, a state space and a periodic solve per section, the
+#: inputs and the march per sample (the line through both points)
+ROUTE_SECONDS_PER_SECTION = 0.36
+ROUTE_SECONDS_PER_SAMPLE = 2.5e-6
 
 
 def roll_coefficient(model) -> float:
@@ -262,8 +270,9 @@ def _stepped(e, s, fs: float) -> str:
     return ", the samples can step over it" if e.length_m / s.speed_m_s * fs < 2.0 else ""
 
 
-def _check_route(route: Route, fs: float, b0: float, design_name: str) -> None:
+def _check_route(route: Route, fs: float, design) -> None:
     where = f"route {route.name}"
+    check_route(route, design)  # the one validator of ride run --route and ride simulate --route
     check_events_resolved(route, fs)
     for s in route.sections:
         n = s.length_m / s.speed_m_s * fs
@@ -272,12 +281,20 @@ def _check_route(route: Route, fs: float, b0: float, design_name: str) -> None:
                 f"{where}, section {s.index + 1} ({s.name}): length_m: expected a section of at "
                 f"least 64 samples at {fs:g} Hz, got {s.length_m:g} m at {s.speed_kmh:g} km/h "
                 f"({n:.0f} samples)")
-        if s.cant_m / (2.0 * b0) > MAX_CANT_ANGLE:
-            raise ParameterError(
-                f"{where}, section {s.index + 1} ({s.name}): cant_m: expected at most "
-                f"{MAX_CANT_ANGLE * 2 * b0:.3g} m (cant angle {MAX_CANT_ANGLE} rad over the "
-                f"{2 * b0:g} m contact spacing of design {design_name}, the small-angle limit), "
-                f"got {s.cant_m:g} m")
+
+
+def estimate_route_work(route: Route, design, fs_hz: float) -> tuple[float, float, int]:
+    """(seconds, bytes, samples) a route run of ``design`` at ``fs_hz`` (Hz) is expected
+    to take, from the measured costs above and :func:`record_bytes`; nothing is built
+    beyond one model."""
+    from ._simulate import record_bytes
+
+    fs = check_positive(fs_hz, "fs_hz", "Hz")
+    N = int(np.rint(sum(s.length_m / s.speed_m_s for s in route.sections) * fs))
+    m0 = build_model(design, speed_kmh=route.sections[0].speed_kmh)
+    n_out = len(DEFAULT_ACCELERATIONS) + len(working_space_elements(m0)) + 1 + _ROUTE_PER_SAMPLE
+    need = record_bytes(N, 4 * len(m0.wheelset_x_m), n_out, 2 * m0.n_dof)
+    return (ROUTE_SECONDS_PER_SECTION * len(route.sections) + ROUTE_SECONDS_PER_SAMPLE * N, float(need), N)
 
 
 def _models(design, route: Route) -> dict:
@@ -302,7 +319,7 @@ def route_inputs(route, design, fs_hz: float = DEFAULT_FS_HZ, seed=None, *,
     models = _models_by_speed or _models(design, route)
     m0 = model or next(iter(models.values()))
     b0 = float(design.values()["b_0"])
-    _check_route(route, fs, b0, design.name)
+    _check_route(route, fs, design)
     sec = route.sections
     t_in = np.concatenate([[0.0], np.cumsum([s.length_m / s.speed_m_s for s in sec])])
     bounds = np.rint(t_in * fs).astype(np.int64)
@@ -469,7 +486,7 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
                    accelerations: Sequence[str] = DEFAULT_ACCELERATIONS,
                    displacements: Sequence[str] | None = None, method: str = "auto",
                    amplitudes: str = "random-phase",
-                   limit_bytes: float | None = None) -> RouteResponse:
+                   limit_bytes: float | None = None, progress: bool = False) -> RouteResponse:
     """Run ``design`` along ``route`` (module docstring) and return a
     :class:`RouteResponse` with chainage (m), time (s), the dynamic outputs and the
     superposed quasi-static lateral acceleration and roll velocity.
@@ -479,10 +496,13 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
     as well, for the roll velocity).  fs_hz (Hz), seed, amplitudes: as
     :func:`route_inputs`.  Refuses, before it starts, a route whose record does not fit
     in memory (``limit_bytes``, default the available memory) and a section above the
-    hunting speed (UnstableSystemError)."""
+    hunting speed (UnstableSystemError).  progress: a bar of the sections on stderr."""
+    from ..engine._progress import Progress
+
     if not isinstance(route, Route):
         route = load_route(route)
     check_choice(method, "method", ("auto", "modal", "dense"))
+    check_route(route, design)  # before the models are built
     models = _models(design, route)
     m0 = next(iter(models.values()))
     acc = tuple(accelerations)
@@ -500,60 +520,65 @@ def simulate_route(design, route, *, fs_hz: float = DEFAULT_FS_HZ, seed=None,
     Y = np.empty((N, len(acc) + len(disp_all)))
     methods, state = [], None
     perm = None
-    for j, s in enumerate(route.sections):
-        a, b = int(inp.bounds[j]), int(inp.bounds[j + 1])
-        model = models[s.speed_kmh]
-        perm = [inp.names.index(n) for n in model.inputs]
-        sec_in = _SectionInputs(
-            fs_hz=fs, n_samples=b - a, speed_m_s=model.speed_m_s,
-            wheelset_x_m=tuple(float(v) for v in model.wheelset_x_m),
-            lags_s=wheelset_lags(model.wheelset_x_m, model.speed_m_s), names=inp.names,
-            f_hz=np.zeros(0), coefficients=np.zeros((0, 4), complex),
-            target=np.zeros((0, 4, 4)), spectrum=s.irregularity, amplitudes=amplitudes,
-            seed=None, u=inp.u[a:b], ud=inp.ud[a:b])
-        resp = simulate(model, sec_in, accelerations=acc, displacements=disp_all,
-                        method=method)
-        methods.append(resp.method)
-        rows = np.concatenate([model.output_rows(acc), model.output_rows(disp_all)])
-        ss = state_space(model, rows)
-        Ca = ss.acceleration_rows(model.output_rows(acc))[0]
-        Cx = np.concatenate([Ca, ss.displacement_rows(model.output_rows(disp_all))])
-        y = resp.y
-        x_p0 = resp.x0
-        if state is None:
-            # the first section starts in the periodic steady state of its random record
-            # alone (as simulate): the events and neighbouring profiles are not periodic,
-            # and their wrap-around would leak into the start
-            real = inp.realisations[0]
-            if real is None:
-                x_start = np.zeros_like(x_p0)  # smooth or TRC: from rest
-            elif np.array_equal(inp.u[a:b], real.inputs()):
-                x_start = x_p0
+    bar = Progress(len(route.sections), "route sections", enabled=progress)
+    try:  # the bar's line ends before an error's
+        for j, s in enumerate(route.sections):
+            a, b = int(inp.bounds[j]), int(inp.bounds[j + 1])
+            model = models[s.speed_kmh]
+            perm = [inp.names.index(n) for n in model.inputs]
+            sec_in = _SectionInputs(
+                fs_hz=fs, n_samples=b - a, speed_m_s=model.speed_m_s,
+                wheelset_x_m=tuple(float(v) for v in model.wheelset_x_m),
+                lags_s=wheelset_lags(model.wheelset_x_m, model.speed_m_s), names=inp.names,
+                f_hz=np.zeros(0), coefficients=np.zeros((0, 4), complex),
+                target=np.zeros((0, 4, 4)), spectrum=s.irregularity, amplitudes=amplitudes,
+                seed=None, u=inp.u[a:b], ud=inp.ud[a:b])
+            resp = simulate(model, sec_in, accelerations=acc, displacements=disp_all,
+                            method=method)
+            methods.append(resp.method)
+            rows = np.concatenate([model.output_rows(acc), model.output_rows(disp_all)])
+            ss = state_space(model, rows)
+            Ca = ss.acceleration_rows(model.output_rows(acc))[0]
+            Cx = np.concatenate([Ca, ss.displacement_rows(model.output_rows(disp_all))])
+            y = resp.y
+            x_p0 = resp.x0
+            if state is None:
+                # the first section starts in the periodic steady state of its random record
+                # alone (as simulate): the events and neighbouring profiles are not periodic,
+                # and their wrap-around would leak into the start
+                real = inp.realisations[0]
+                if real is None:
+                    x_start = np.zeros_like(x_p0)  # smooth or TRC: from rest
+                elif np.array_equal(inp.u[a:b], real.inputs()):
+                    x_start = x_p0
+                else:
+                    x_start = simulate(model, real, accelerations=acc, displacements=disp_all,
+                                       method=method).x0
             else:
-                x_start = simulate(model, real, accelerations=acc, displacements=disp_all,
-                                   method=method).x0
-        else:
-            q_idx, qd = state
-            if not np.array_equal(q_idx, ss.index):
-                raise ParameterError(
-                    f"route {route.name}, section {j + 1}: expected the same kept DoF at "
-                    f"{s.speed_kmh:g} km/h as before the boundary, got a different set")
-            u_b = inp.u[a, perm]
-            nq = ss.n_q
-            x_start = np.concatenate([qd[:nq], qd[nq:] - ss.Minv_Cq @ u_b])
-        delta = x_start - x_p0
-        end = x_p0.copy()
-        if np.any(delta):
-            Yf, endf = _free_response(ss, Cx, delta, b - a, h)
-            y = y + Yf
-            end = end + endf
-        if b < N:  # the last step reads the next section's first input
-            G1 = foh_discretise(ss.A, ss.B, h)[2]
-            end = end + G1 @ (inp.u[b, perm] - inp.u[a, perm])
-            nq = ss.n_q
-            # carry (q, q̇): q̇ = v + M⁻¹Cq u at the boundary sample
-            state = (ss.index, np.concatenate([end[:nq], end[nq:] + ss.Minv_Cq @ inp.u[b, perm]]))
-        Y[a:b] = y
+                q_idx, qd = state
+                if not np.array_equal(q_idx, ss.index):
+                    raise ParameterError(
+                        f"route {route.name}, section {j + 1}: expected the same kept DoF at "
+                        f"{s.speed_kmh:g} km/h as before the boundary, got a different set")
+                u_b = inp.u[a, perm]
+                nq = ss.n_q
+                x_start = np.concatenate([qd[:nq], qd[nq:] - ss.Minv_Cq @ u_b])
+            delta = x_start - x_p0
+            end = x_p0.copy()
+            if np.any(delta):
+                Yf, endf = _free_response(ss, Cx, delta, b - a, h)
+                y = y + Yf
+                end = end + endf
+            if b < N:  # the last step reads the next section's first input
+                G1 = foh_discretise(ss.A, ss.B, h)[2]
+                end = end + G1 @ (inp.u[b, perm] - inp.u[a, perm])
+                nq = ss.n_q
+                # carry (q, q̇): q̇ = v + M⁻¹Cq u at the boundary sample
+                state = (ss.index, np.concatenate([end[:nq], end[nq:] + ss.Minv_Cq @ inp.u[b, perm]]))
+            Y[a:b] = y
+            bar.update(1)
+    finally:
+        bar.close()
     names = acc + disp_all
     roll = Y[:, names.index("carbody.roll")]
     roll_dyn = np.gradient(roll, h) if roll.size > 1 else np.zeros_like(roll)
