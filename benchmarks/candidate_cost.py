@@ -107,7 +107,8 @@ def run(rounds: int) -> None:
         print(f"round {r + 1}: engine {acc['t']:.2f} s for {acc['rows']} rows, {per * 1e3:.2f} ms/candidate; "
               f"one evaluation (16-row chunk) {u * 1e3:.2f} ms ({u0 * 1e3:.2f}/{u1 * 1e3:.2f}); "
               f"engine per candidate = {per / u:.2f} evaluations; the optimiser's whole compute "
-              f"{acc['opt']:.2f} s = {acc['opt'] / acc['rows'] / u:.2f} evaluations per candidate; optimum a_v {res['optimum']['a_v']:.6f}, "
+              f"{acc['opt']:.2f} s = {acc['opt'] / acc['rows'] / u:.2f} evaluations per candidate; "
+              f"optimum a_v {res['optimum']['a_v']:.6f}, "
               f"reported hunting {h}", flush=True)
 
 

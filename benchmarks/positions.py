@@ -51,7 +51,8 @@ def main(argv=None) -> int:
                 ridecore.position_metrics(d, pos)
                 tm.append(time.process_time() - t)
             ratio = float(np.median(np.array(tm) / np.array(te)))
-            print(f"{name} ({base.settings.evaluation_basis.name}): evaluate {np.median(te) * 1e3:.1f} ms, {len(pos)}-position map "
+            print(f"{name} ({base.settings.evaluation_basis.name}): evaluate {np.median(te) * 1e3:.1f} ms, "
+                  f"{len(pos)}-position map "
                   f"{np.median(tm) * 1e3:.1f} ms, map / evaluation {ratio:.2f} (target <= 1.5)")
     return 0
 

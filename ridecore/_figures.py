@@ -92,6 +92,10 @@ def add_figure_arguments(p, *, default_dpi: int = 110) -> None:
     p.add_argument("--dpi", type=int, default=default_dpi, metavar="N",
                    help=f"figure resolution in dots per inch, {DPI_RANGE[0]} to {DPI_RANGE[1]} "
                         f"(default {default_dpi})")
+    # a command that writes figures hands on its run folder as one HTML file too
+    p.add_argument("--report", action="store_true",
+                   help="also write report.html into the run folder: tables, figures, interactive plots, "
+                        "provenance (ride report RUN_DIR later does the same)")
 
 
 def figure_options(args) -> FigureOptions | None:

@@ -67,10 +67,21 @@ def recording_command(argv: Sequence[str]) -> Iterator[None]:
     files written inside the block (the CLI's ``main(argv)`` runs in-process, so
     ``sys.argv`` is not the command there)."""
     token = _COMMAND.set(tuple(str(a) for a in argv))
+    made = _CREATED.set([])
     try:
         yield
     finally:
         _COMMAND.reset(token)
+        _CREATED.reset(made)
+
+
+#: the run folders new_run_dir made inside recording_command's block (ride --report)
+_CREATED: contextvars.ContextVar[list | None] = contextvars.ContextVar("ridecore_created_runs", default=None)
+
+
+def created_run_dirs() -> tuple[Path, ...]:
+    """The run folders made so far inside the current recording_command block."""
+    return tuple(_CREATED.get() or ())
 
 
 def _version(dist: str) -> str | None:
@@ -140,6 +151,9 @@ def new_run_dir(out: str | Path | None, kind: str, label: str = "", *, design=No
             path = base / f"{name}-{k}"
             k += 1
     write_json(path / METADATA_FILE, run_metadata(design), metadata=False)
+    made = _CREATED.get()
+    if made is not None:
+        made.append(path)
     return path
 
 

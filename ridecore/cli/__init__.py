@@ -38,6 +38,7 @@ OWN_MODULES = (
     "ridecore.cli._frf",
     "ridecore.cli._map",
     "ridecore.cli._modes",
+    "ridecore.cli._report",
 )
 #: the entry-point group through which other packages add subcommands
 ENTRY_POINT_GROUP = "ridecore.commands"
@@ -206,7 +207,14 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     try:
         with recording_command(["ride", *argv]):  # the command line every file written records
-            return int(args._run(args) or 0)
+            code = int(args._run(args) or 0)
+            if code == 0 and getattr(args, "report", False):  # --report: each folder the run made
+                from .._outputs import created_run_dirs
+                from .._report import write_report
+
+                for folder in created_run_dirs():
+                    print(f"report: {write_report(folder)}", file=sys.stderr)
+            return code
     except RideCoreError as err:
         print(f"ride: error: {err}", file=sys.stderr)
         return 2
