@@ -105,7 +105,7 @@ def test_class7_all_rows_failing_says_they_were_all_unstable():
     (["simulate", "paper", "--speed", "1e5"],
      r"^ride: error: --speed: expected a value in \[1, 600\] km/h .*got 100000 km/h$"),
     (["simulate", "paper", "--fs", "1e308"],
-     r"^ride: error: --fs: expected a record that fits in memory, got 1e\+308 Hz"),
+     r"^ride: error: --length/--fs: expected a record of a finite number of samples, got 1e\+308 Hz"),
     (["map", "paper", "--speed", "1e300"],
      r"^ride: error: --speed: expected a value in \[1, 600\] km/h .*got 1e\+300 km/h$"),
 ])

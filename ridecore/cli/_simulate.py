@@ -113,14 +113,15 @@ def run(args) -> int:
         return run_route(args, design, seed, figs)
     length = args.length if args.length is not None else DEFAULT_RECORD_S * speed / 3.6
     n_float = length / (speed / 3.6) * args.fs
-    if not math.isfinite(n_float) or n_float > 2**53:  # past any memory: refused by its size, not round()
+    if not math.isfinite(n_float):  # no size to estimate: refused before round() can overflow
         raise ParameterError(
-            f"--fs: expected a record that fits in memory, got {args.fs:g} Hz over {length / (speed / 3.6):.3g} s "
-            f"({n_float:.3g} samples)")
-    n_samples = round(n_float)
-    # refuse a record that cannot fit before anything is allocated (issue 18, class 5)
+            f"--length/--fs: expected a record of a finite number of samples, got {args.fs:g} Hz over "
+            f"{length / (speed / 3.6):.3g} s")
+    # refuse a record that cannot fit before anything is allocated (issue 18, class 5); a
+    # size past any memory is refused by its estimate here, before round() of it
     model = build_model(design, speed)
     elements = working_space_elements(model)
+    n_samples = n_float if n_float > 2**53 else round(n_float)
     # states: at most 2 per DoF (the reduction drops the unreached ones)
     check_record_memory(n_samples, len(model.inputs), len(DEFAULT_ACCELERATIONS) + len(elements),
                         2 * model.n_dof, len(elements) if args.nonlinear else 0,
