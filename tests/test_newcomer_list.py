@@ -70,3 +70,12 @@ def test_ride_list_json_is_strict_and_matches_the_table(capsys):
     doc = json.loads(capsys.readouterr().out)
     assert [i["name"] for i in doc["items"]] == [line.split(" — ")[0].strip() for line in table]
     assert all(i["name"].endswith(("45_z", "45_y", "45_z_stop")) or "45" in i["name"] for i in doc["items"])
+
+
+def test_list_designs_reads_each_shipped_files_own_description():
+    """ride list designs reads the descriptions from the files' top level (no model is
+    built, issue 25's start-up): each one is the loaded design's own."""
+    import ridecore
+    from ridecore.cli._list import _designs
+
+    assert _designs() == [(n, ridecore.load_design(n).description) for n in ridecore.design_names()]

@@ -30,9 +30,16 @@ def add_arguments(p) -> None:
 
 
 def _designs() -> list[tuple[str, str]]:
-    from .._design import DESIGN_DIR, load_design, shipped_names
+    """(name, description) of every shipped design, read from its file's top level (the
+    safe TOML reader, ridecore._design.read_toml): listing needs no model, and the shipped
+    files are validated by the tests (tests/test_hostile_files.py loads each one)."""
+    from .._design import DESIGN_DIR, read_toml, shipped_names
 
-    return [(n, load_design(n).description) for n in shipped_names(DESIGN_DIR)]
+    out = []
+    for n in shipped_names(DESIGN_DIR):
+        desc = read_toml(DESIGN_DIR / f"{n}.toml", "design").get("description", "")
+        out.append((n, desc if isinstance(desc, str) else ""))
+    return out
 
 
 def _tracks() -> list[tuple[str, str]]:
