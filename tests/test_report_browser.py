@@ -25,7 +25,10 @@ def browser():
 
     opts = webdriver.ChromeOptions()
     opts.binary_location = CHROMIUM
-    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"):
+    # one renderer, no GPU process, no extensions: the browser within the suite's memory
+    # budget (it ran at ~1 GB of resident memory over 9 processes without these)
+    for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--single-process",
+              "--no-zygote", "--disable-extensions", "--renderer-process-limit=1", "--disable-software-rasterizer"):
         opts.add_argument(a)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     driver = webdriver.Chrome(service=Service(DRIVER), options=opts)
