@@ -239,9 +239,9 @@ def _print_table(design, m, eig, hunt, out, *, verbose: bool = False, figure_for
         if "N_MV_period_sd" in en:
             rows.append(("  one 5 min period: mean, s.d.", "", f"{en['N_MV_period_mean']:.3f} "
                          f"± {en['N_MV_period_sd']:.3f}", None))
-        rows += [("  a_YP95 (Wd) / a_ZP95 (Wb), floor", "m/s²", f"{en['a_YP95']:.3f} / {en['a_ZP95']:.3f}", None),
+        rows += [("  a_YP95 (Wd) / a_ZP95 (Wb), floor", "m/s^2", f"{en['a_YP95']:.3f} / {en['a_ZP95']:.3f}", None),
                  ("EN 12299 N_VD (standing, floor)", "", en["N_VD"], None),
-                 ("EN 12299 C_Cy / C_Cz, P95", "m/s²", f"{en['C_Cy95']:.3f} / {en['C_Cz95']:.3f}", None)]
+                 ("EN 12299 C_Cy / C_Cz, P95", "m/s^2", f"{en['C_Cy95']:.3f} / {en['C_Cz95']:.3f}", None)]
     else:
         rows.append(("N_MV, 6 x r.m.s. (approximation)", "", m.n_mv, None))
     for ws, r in m.working_space.items():
@@ -253,12 +253,13 @@ def _print_table(design, m, eig, hunt, out, *, verbose: bool = False, figure_for
         f"{'EN 12299:2009 6.7.2' if basis['nmv_method'] == 'percentile' else 'approximation'}"
         " (ride run --basis NAME: iso2631-1-comfort, iso2631-1-health, paper):",
         100, subsequent_indent="  "))
-    head = f"  {'metric':38s} {'unit':6s} {'ridecore':>14s}"
+    lw = max(38, *(len(r[0]) for r in rows))  # the longest label fits: the columns stay aligned
+    head = f"  {'metric':{lw}s} {'unit':6s} {'ridecore':>14s}"
     if paper:
         head += f" {'paper':>14s}"
     print(head)
     for name, unit, ours, theirs in rows:
-        line = f"  {name:38s} {unit:6s} {_fmt(ours):>14s}"
+        line = f"  {name:{lw}s} {unit:6s} {_fmt(ours):>14s}"
         if paper:
             line += f" {_fmt(theirs):>14s}"
         print(line)
@@ -267,7 +268,7 @@ def _print_table(design, m, eig, hunt, out, *, verbose: bool = False, figure_for
         theirs = PAPER_REPORTED[f"exposure_{axis}_hz"]
         for t, hz in ours.items():
             band = f"{min(hz):g}-{max(hz):g}" if hz else "none"
-            line = f"  {word + ' bands outside ' + t + ' ' + m.exposure_boundary:38s} {'Hz':6s} {band:>14s}"
+            line = f"  {word + ' bands outside ' + t + ' ' + m.exposure_boundary:{lw}s} {'Hz':6s} {band:>14s}"
             if paper:
                 line += f" {theirs.get(t, '-'):>14s}"
             print(line)
