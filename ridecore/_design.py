@@ -193,6 +193,7 @@ class EvaluationSettings:
         sources = dict(self.sources)
         if "basis" in changes and changes["basis"] != self.basis:
             b = basis_named(changes["basis"])
+            sources["basis"] = f"changed to {b.name} after loading (with_settings or --basis)"
             for key in _BASIS_SETTINGS:
                 if key not in changes:
                     changes[key] = getattr(b, key)
