@@ -169,8 +169,12 @@ def test_any_object_into_the_api_is_a_ridecore_error_or_a_result(obj):
     # the refusals of speed_kmh and n_freq come before any evaluation; an accepted
     # value is evaluated only at the default grid (a result must be finite)
     for kw in ({"speed_kmh": obj}, {"n_freq": obj}):
-        if isinstance(obj, int | np.integer) and not isinstance(obj, bool | np.bool_) and 50 <= obj <= 600:
-            continue  # a valid value: evaluating it is test_random_values_...'s work, not this one's
+        if isinstance(obj, int | np.integer) and not isinstance(obj, bool | np.bool_) and obj >= 50 \
+                and (kw.get("speed_kmh") is None or obj <= 600):
+            # a valid value: evaluating it is test_random_values_...'s work, not this one's; a
+            # large n_freq that fits half the machine would cost GBs (the n_freq^2 band
+            # integrator: 5 GB at 15 000) and its refusal above that is tests/test_hostile_round3's
+            continue
         m = _clean(lambda kw=kw: ridecore.evaluate(PAPER, **kw))
         assert m is None or math.isfinite(m.a_v)
 
