@@ -190,15 +190,6 @@ def check_robust_work(budget, n_scatter, dim: int, jobs) -> int:
     return rows
 
 
-def with_axis_factors(problem: Problem, axis_factors: str | None) -> Problem:
-    """``problem`` with its base design evaluating a_v with the axis-factor set
-    ``axis_factors`` (None: unchanged); the evaluation hash covers the design's
-    settings, so a resumed history of another set is refused."""
-    if axis_factors is None or problem.base is None:
-        return problem
-    return dataclasses.replace(problem, base=problem.base.with_settings(axis_factors=axis_factors))
-
-
 def _hunting_top(problem) -> float | None:
     """The end of the hunting search behind the table's hunting rows, km/h (a value
     there is a bound): ride run's whole search where the rows are the reported

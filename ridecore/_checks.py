@@ -102,8 +102,6 @@ def curving_displacements(model, a_nc, values: Mapping | None = None) -> np.ndar
     sub = (..., keep[:, None], keep[None, :])
     M, C, Kk = model.M[sub], model.C[sub], K[sub]
     F = (M @ ey) * np.asarray(a_nc, dtype=float)[..., None]  # d'Alembert load, N per DoF
-    S = np.zeros((1, keep.size))
-    S[0, [dofs[i] for i in keep].index("carbody.roll")] = 1.0
     q_k = np.zeros(F.shape)
     # the blocks the load reaches (the free longitudinal human chain makes K singular)
     for idx in coupling_blocks(M, C, Kk, F[..., :, None], np.ones((1, keep.size))):

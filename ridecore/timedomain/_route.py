@@ -74,7 +74,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._frf import coupling_blocks
 from .._lazy import signal
 from .._model import build_model
 from .._stages import GRAVITY
@@ -135,29 +134,12 @@ def roll_coefficient(model) -> float:
     where the design's dynamics omit it (gravity_stiffness = "omitted"; without it
     s would be 0.182 instead of 0.221 on the paper design, the quasi-static lateral
     acceleration 3.3 % and the outward roll 21 % low)."""
-    dofs = model.dofs
-    K_all = model.K
-    design = getattr(model, "design", None)
-    if design is None or design.settings.gravity_stiffness != "included":
-        from .._gravity import gravity_stiffness
+    from .._checks import curving_displacements  # the one owner of the static curving solve
 
-        K_all = K_all + gravity_stiffness(model)
-    if "carbody.roll" not in dofs:
+    if "carbody.roll" not in model.dofs:
         raise ParameterError("model: expected a carbody roll DoF 'carbody.roll', got none")
-    keep = np.array([i for i, d in enumerate(dofs)
-                     if not d.startswith(("wheelset_", "rail_", "sleeper_"))])
-    ey = np.array([1.0 if dofs[i].endswith(".y") else 0.0 for i in keep])
-    sub = np.ix_(keep, keep)
-    M, C, K = model.M[sub], model.C[sub], K_all[sub]
-    F = M @ ey  # d'Alembert load of a = 1 m/s² along +y, N per DoF
-    roll = [dofs[i] for i in keep].index("carbody.roll")
-    S = np.zeros((1, keep.size))
-    S[0, roll] = 1.0
-    q = np.zeros(keep.size)
-    # the blocks the load reaches: the free longitudinal human chain would make K singular
-    for idx in coupling_blocks(M, C, K, F[:, None], S):
-        q[idx] = np.linalg.solve(K[np.ix_(idx, idx)], F[idx])
-    return float(-GRAVITY * q[roll])
+    q = curving_displacements(model, 1.0)  # per 1 m/s² of lateral acceleration
+    return float(-GRAVITY * q[model.dofs.index("carbody.roll")])
 
 
 @dataclass(frozen=True, eq=False)
