@@ -168,14 +168,8 @@ def metric_arrays(f_key, outputs, He, B_e, P, factor_set, exposure_boundary, *,
     t_lo, t_hi = TRANSMISSIBILITY_RANGE_HZ
     nb = vsth.shape[0]
     pk_f, pk_v = refined_peaks(f, np.abs(np.concatenate([vsth, vbth])), t_lo, t_hi)  # both curves at once
-    a_wb = np.sqrt(Gfz @ Q.wq["Wb_en12299"])  # EN 12299's own Wb (not ISO 2631-4's: up to 13 % apart)
-    a_wd_y = np.sqrt(Gfy @ Q.wq["Wd"])
-    if Q.band_limiting == "filters":  # the basis's N_MV method (ridecore._basis.NMV_METHOD_OF)
-        en = _en12299_floor(Q, Gfy, Gfz, period_spread)
-        n_mv = en["N_MV"]
-    else:  # the paper basis: 6 x the overall r.m.s. (an approximation of the standard method)
-        en = {}
-        n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
+    n_mv, py, pz = _floor_nmv(Q, Gfy, Gfz, _EN_P)
+    en = {} if py is None else _en12299_floor(Q, Gfy, Gfz, py, pz, n_mv, period_spread)
     var = Q.full @ P  # (B, n_out) displacement variances, m^2
     sigma = {stage: np.sqrt(var[:, cols]) for stage, (_, cols) in lay.stages.items()}
     return MetricArrays(
@@ -212,17 +206,7 @@ def position_metric_arrays(f_key, outputs, P, factor_set) -> dict[str, np.ndarra
     a_wz = np.sqrt(Gz @ Q.wq["Wk"])
     a_wy = np.sqrt(Gy @ Q.wq["Wd"])
     a_v = np.atleast_1d(iso2631.vibration_total_value({"z": a_wz, "y": a_wy}, factor_set))
-    if Q.band_limiting == "filters":
-        lam_y = iso2631.block_mean_square_eigenvalues(Q.f, Q.full, Gfy * Q.w2["Wd"])
-        lam_z = iso2631.block_mean_square_eigenvalues(Q.f, Q.full, Gfz * Q.w2["Wb_en12299"])
-        p95 = _EN_P[1:]
-        py = np.sqrt(iso2631.quadratic_form_quantile(p95, lam_y))[..., 0]
-        pz = np.sqrt(iso2631.quadratic_form_quantile(p95, lam_z))[..., 0]
-        n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, py, pz))
-    else:
-        a_wb = np.sqrt(Gfz @ Q.wq["Wb_en12299"])
-        a_wd_y = np.sqrt(Gfy @ Q.wq["Wd"])
-        n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb))
+    n_mv = _floor_nmv(Q, Gfy, Gfz, _EN_P[1:])[0]  # P95 alone: N_MV reads no other percentile
     return {
         "a_wz": a_wz, "a_wy": a_wy, "a_v": a_v,
         "sperling_z": iso2631.sperling_from_mean_square(Gfz @ _sperling_weights_cached(f_key, "z")),
@@ -235,7 +219,25 @@ def position_metric_arrays(f_key, outputs, P, factor_set) -> dict[str, np.ndarra
 _EN_P = np.array([0.50, 0.95])
 
 
-def _en12299_floor(Q, Gfy, Gfz, period_spread: bool) -> dict[str, np.ndarray]:
+def _floor_nmv(Q, Gfy, Gfz, probs):
+    """(N_MV (B,), py, pz) from the floor PSDs (B, n_freq), m²/s⁴/Hz, by the basis's method
+    (ridecore._basis.NMV_METHOD_OF): on a filters basis the standard's, from the exact law
+    of the 5 s mean square of the weighted floor accelerations (Wd lateral, EN 12299's Wb
+    vertical), py, pz their ``probs``-quantiles of the 5 s r.m.s. (B, len(probs)), m/s²,
+    ``probs`` ending with 0.95; on the paper's basis 6 x the overall r.m.s. (an
+    approximation of the standard method; py = pz = None).  a_XP95 = 0: no longitudinal DoF."""
+    if Q.band_limiting == "filters":
+        lam_y = iso2631.block_mean_square_eigenvalues(Q.f, Q.full, Gfy * Q.w2["Wd"])
+        lam_z = iso2631.block_mean_square_eigenvalues(Q.f, Q.full, Gfz * Q.w2["Wb_en12299"])
+        py = np.sqrt(iso2631.quadratic_form_quantile(probs, lam_y))
+        pz = np.sqrt(iso2631.quadratic_form_quantile(probs, lam_z))
+        return np.atleast_1d(iso2631.mean_comfort_nmv(0.0, py[..., -1], pz[..., -1])), py, pz
+    a_wb = np.sqrt(Gfz @ Q.wq["Wb_en12299"])  # EN 12299's own Wb (not ISO 2631-4's: up to 13 % apart)
+    a_wd_y = np.sqrt(Gfy @ Q.wq["Wd"])
+    return np.atleast_1d(iso2631.mean_comfort_nmv(0.0, a_wd_y, a_wb)), None, None
+
+
+def _en12299_floor(Q, Gfy, Gfz, py, pz, n_mv, period_spread: bool) -> dict[str, np.ndarray]:
     """EN 12299:2009 by the standard's method from the floor PSDs (B, n_freq), m²/s⁴/Hz.
 
     The weighted floor acceleration (Wd lateral, EN 12299's Wb vertical, their
@@ -251,24 +253,19 @@ def _en12299_floor(Q, Gfy, Gfz, period_spread: bool) -> dict[str, np.ndarray]:
     and, with period_spread, the expected value and standard deviation of ONE 5 min
     period's N_MV (the 60 blocks taken as independent:
     ridecore.iso2631.period_percentile_law; the axes independent, the spread by the
-    delta method).  Returns {name: (B,)}."""
-    f, w = Q.f, Q.full
-    Gy_w = Gfy * Q.w2["Wd"]
-    Gz_w = Gfz * Q.w2["Wb_en12299"]
-    lam_y = iso2631.block_mean_square_eigenvalues(f, w, Gy_w)
-    lam_z = iso2631.block_mean_square_eigenvalues(f, w, Gz_w)
-    py = np.sqrt(iso2631.quadratic_form_quantile(_EN_P, lam_y))  # (B, 2)
-    pz = np.sqrt(iso2631.quadratic_form_quantile(_EN_P, lam_z))
-    n_mv = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, py[..., 1], pz[..., 1]))
+    delta method).  py, pz: the P50 and P95 (B, 2) of :func:`_floor_nmv`, n_mv its N_MV.
+    Returns {name: (B,)}."""
     out = {
         "a_YP95": py[..., 1], "a_ZP95": pz[..., 1], "a_YP50": py[..., 0], "a_ZP50": pz[..., 0],
         "N_MV": n_mv,
-        "N_VD": 3.0 * np.sqrt(4.0 * py[..., 0] ** 2 + pz[..., 0] ** 2) + 5.0 * py[..., 1],
+        "N_VD": iso2631.standing_comfort_index(0.0, py[..., 0], pz[..., 0], py[..., 1]),
         "C_Cy95": py[..., 1], "C_Cz95": pz[..., 1],
     }
     if not period_spread:
         return out
-    ly, lz = iso2631.period_percentile_law(f, w, Gy_w, 95.0), iso2631.period_percentile_law(f, w, Gz_w, 95.0)
+    f, w = Q.f, Q.full
+    ly = iso2631.period_percentile_law(f, w, Gfy * Q.w2["Wd"], 95.0)
+    lz = iso2631.period_percentile_law(f, w, Gfz * Q.w2["Wb_en12299"], 95.0)
     my, mz = np.atleast_1d(ly.mean), np.atleast_1d(lz.mean)
     n_period = np.atleast_1d(iso2631.mean_comfort_nmv(0.0, my, mz))
     with np.errstate(divide="ignore", invalid="ignore"):  # dN/da_i = 36 a_i / N

@@ -80,6 +80,7 @@ from ._en12299 import (
     mean_comfort_standing,
     pct_lowpass,
     period_percentile,
+    standing_comfort_index,
 )
 from ._en12299_spectral import (
     DEFAULT_FS_HZ as EN12299_SPECTRAL_FS_HZ,
@@ -173,6 +174,7 @@ __all__ = [
     "mean_comfort_standard",
     "mean_comfort_seated",
     "mean_comfort_standing",
+    "standing_comfort_index",
     "continuous_comfort",
     "curve_transition_comfort",
     "discrete_event_comfort",

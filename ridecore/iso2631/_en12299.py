@@ -48,6 +48,7 @@ __all__ = [
     "mean_comfort_standard",
     "mean_comfort_seated",
     "mean_comfort_standing",
+    "standing_comfort_index",
     "continuous_comfort",
     "curve_transition_comfort",
     "discrete_event_comfort",
@@ -198,6 +199,14 @@ def mean_comfort_seated(a_zp, a_ya, a_za, a_xd, fs_hz: float) -> MeanComfort:
     return MeanComfort("N_VA", n, p)
 
 
+def standing_comfort_index(a_xp50, a_yp50, a_zp50, a_yp95):
+    """N_VD = 3 √(16 a_XP50² + 4 a_YP50² + a_ZP50²) + 5 a_YP95 (EN 12299:2009 6.7.3) from
+    the floor percentiles (m/s², any broadcastable shapes): the one owner of the formula,
+    for records (:func:`mean_comfort_standing`) and spectra (ridecore.evaluate)."""
+    root = np.sqrt(_NVD_X2 * np.square(a_xp50) + _NVD_Y2 * np.square(a_yp50) + _NVD_Z2 * np.square(a_zp50))
+    return _NVD_ROOT * root + _NVD_Y95 * np.asarray(a_yp95)
+
+
 def mean_comfort_standing(a_xp, a_yp, a_zp, fs_hz: float) -> MeanComfort:
     """N_VD, the complete method for a standing passenger (EN 12299:2009 6.7.3).
 
@@ -207,9 +216,7 @@ def mean_comfort_standing(a_xp, a_yp, a_zp, fs_hz: float) -> MeanComfort:
     """
     p = {"a_XP50": _p(a_xp, fs_hz, 50, "a_xp"), "a_YP50": _p(a_yp, fs_hz, 50, "a_yp"),
          "a_ZP50": _p(a_zp, fs_hz, 50, "a_zp"), "a_YP95": _p(a_yp, fs_hz, 95, "a_yp")}
-    root = np.sqrt(_NVD_X2 * p["a_XP50"] ** 2 + _NVD_Y2 * p["a_YP50"] ** 2
-                   + _NVD_Z2 * p["a_ZP50"] ** 2)
-    return MeanComfort("N_VD", _NVD_ROOT * root + _NVD_Y95 * p["a_YP95"], p)
+    return MeanComfort("N_VD", standing_comfort_index(p["a_XP50"], p["a_YP50"], p["a_ZP50"], p["a_YP95"]), p)
 
 
 @dataclass(frozen=True)
